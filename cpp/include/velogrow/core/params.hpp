@@ -1,0 +1,37 @@
+#pragma once
+#include <cstdint>
+
+namespace velogrow {
+
+/// Parameters of a surface's density and evolution. Lengths are in scene
+/// units; scale r_min, r_max and cell_size together to grow at another
+/// spacing (r_min = 0.01, r_max = 0.02 grows at a 2 cm spacing in metres).
+struct Params {
+  float r_min = 0.5f;  ///< edges shorter than this are fused (thesis 4.1)
+  float r_max = 1.0f;  ///< edges longer than this spawn a midpoint
+  float dt = 0.1f;     ///< seconds per step (thesis 3.3)
+  /// Side of a hash-grid cell; 0 means "r_max". Must be >= the reach
+  /// (evolution-control radius) so a query touches only 27 cells.
+  float cell_size = 0.0f;
+  /// Largest displacement of any point in one substep, as a fraction of
+  /// r_min. A step whose fastest point would move further is split into
+  /// ceil(max_move / (fraction * r_min)) substeps.
+  float substep_fraction = 0.6f;
+  /// Tangential relaxation weight per substep (0 disables).
+  float relax = 0.2f;
+  /// Recompute every point's normal from its triangles after each step.
+  /// Off: points keep their normals and only spawned points get the thesis'
+  /// normal rule (4.1.2), as in the thesis.
+  bool face_normals = true;
+  /// Worker threads for the parallel phases; 0 means all cores.
+  int threads = 0;
+  /// Re-sort the point arrays in Morton order once the points appended since
+  /// the last sort exceed this fraction of the surface (0 disables).
+  float reorder_fraction = 0.1f;
+
+  float effective_cell_size() const { return cell_size > 0.0f ? cell_size : r_max; }
+  /// Throws InvalidInput naming the bad field.
+  void validate() const;
+};
+
+} // namespace velogrow

@@ -1,0 +1,57 @@
+#pragma once
+// Resampling (thesis 4.1) on the ring triangulation: spawn by edge split, fuse
+// by edge collapse, and edge flips that even out valences. The thesis links a
+// spawned point to every point within r_max of it; that explodes valences and
+// ping-pongs (shared/notes). Here a spawned point links only to the two
+// spawning points and the vertices opposite their edge -- exactly the common
+// neighbours, so it never links to another part of the surface.
+#include <cstdint>
+#include <vector>
+
+#include "velogrow/sim/step_stats.hpp"
+#include "velogrow/surface/surface.hpp"
+
+namespace velogrow {
+
+/// Splits edge (i, j) at its midpoint. The new point's attributes are the
+/// average of i and j; its normal is the thesis' rule (4.1.2): the averaged
+/// normal projected onto the plane perpendicular to the edge, normalized.
+/// Returns the new index, or -1 if an opposite vertex is at kMaxValence.
+int32_t split_edge(Surface &s, int32_t i, int32_t j);
+
+/// Why a collapse was refused (or None).
+enum class CollapseVeto { None, NotAnEdge, Link, Boundary, Valence, LongEdge, Fold };
+
+/// Fuses j into i (thesis "fuse"): i moves to the midpoint (or stays, when
+/// it alone is on the boundary), takes the average attributes, inherits j's
+/// links; j is marked dead. Guards: the link condition (the edge's only
+/// common neighbours are its opposite vertices), valences stay >= 4 inside
+/// (>= 2 on the boundary) and <= kMaxValence, no new edge longer than r_max,
+/// no triangle turns over. Returns the veto, None when the collapse happened.
+CollapseVeto collapse_edge(Surface &s, int32_t i, int32_t j);
+
+/// Flips interior edge (i, j) to the edge between its opposite vertices, if
+/// guards pass (no such edge yet, valences stay >= 4, new length in
+/// [r_min, r_max], both new triangles keep the orientation). Returns true if
+/// flipped.
+bool flip_edge(Surface &s, int32_t i, int32_t j);
+
+/// Whether flipping (i, j) brings the four valences closer to the regular
+/// 6 (4 on the boundary).
+bool flip_improves_valence(const Surface &s, int32_t i, int32_t j);
+
+/// One resampling round: split every edge longer than r_max (longest first,
+/// repeated until none is left), collapse edges shorter than r_min (shortest
+/// first), then flip edges around the points these touched. Dead points are
+/// compacted at the end. Adds to stats.
+void resample(Surface &s, StepStats &stats);
+
+/// Resamples until no edge is out of [r_min, r_max] or max_rounds pass,
+/// with tangential relaxation between rounds; used by constructors.
+void resample_to_density(Surface &s, int max_rounds = 50);
+
+/// Moves every interior point by `weight` x (ring centroid - point),
+/// projected onto the point's tangent plane. Boundary points stay.
+void relax_tangential(Surface &s, float weight);
+
+} // namespace velogrow

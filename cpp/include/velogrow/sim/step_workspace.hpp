@@ -1,0 +1,35 @@
+#pragma once
+// The stateful half of Surface::step: scratch buffers and the spatial hash
+// kept between steps so a step allocates nothing in proportion to the surface
+// once it has warmed up.
+#include <cstdint>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+#include "velogrow/sim/evolution_control.hpp"
+#include "velogrow/sim/grid.hpp"
+#include "velogrow/sim/step_stats.hpp"
+
+namespace velogrow {
+
+class Surface;
+
+/// Most substeps one step may take; a faster velocity field is an error.
+inline constexpr int kMaxSubsteps = 4096;
+
+class StepWorkspace {
+public:
+  /// One step: substeps of (evolution-controlled move, resample, normals),
+  /// then time advance and, when due, a Morton re-sort.
+  StepStats advance(Surface &s);
+
+private:
+  void recompute_normals(Surface &s, int workers);
+  SpatialHash grid_;
+  EvolutionScratch scratch_;
+  std::vector<glm::vec3> disp_;
+  std::vector<uint8_t> held_;
+};
+
+} // namespace velogrow

@@ -1,0 +1,49 @@
+#pragma once
+// The surface invariants (Surface::check in Python).
+#include <cstdint>
+#include <string>
+
+#include "velogrow/surface/surface.hpp"
+
+namespace velogrow {
+
+/// Measured state of a surface; `ok` with `problem` empty when every
+/// invariant holds.
+struct CheckReport {
+  int32_t num_points = 0;
+  int64_t num_edges = 0;
+  double min_edge = 0.0, max_edge = 0.0, mean_edge = 0.0;
+  int64_t short_edges = 0;  ///< shorter than r_min (tolerated up to the limits below)
+  int64_t long_edges = 0;   ///< longer than r_max * (1 + kLongTolerance)
+  int max_valence = 0, min_valence = 0;
+  double mean_valence = 0.0;
+  int64_t boundary_points = 0;
+  int components = 0;
+  bool ok = true;
+  std::string problem;
+};
+
+/// Short edges are a tolerated set: with r_min = r_max / 2, splitting two
+/// edges of one triangle joins their midpoints by an edge of half the third
+/// side, just under r_min when that side is just under r_max. A fuse the
+/// guards refuse (it would make an edge longer than r_max, fold a triangle or
+/// pinch the boundary) leaves it until relaxation lengthens it. Measured on
+/// growing spheres: at most ~2.5% of edges in a burst, never below 0.83 r_min.
+/// At most this fraction of edges may be short ...
+inline constexpr double kShortEdgeFraction = 0.05;
+/// ... and none shorter than this fraction of r_min.
+inline constexpr double kShortEdgeFloor = 0.75;
+/// Relative tolerance on r_max (float rounding of midpoints).
+inline constexpr double kLongTolerance = 1e-4;
+
+/// Measures the surface and checks: finite attributes, unit normals, colors in
+/// [0, 1], rings without self-loops or duplicates, symmetric edges,
+/// consistently oriented triangles, valence <= kMaxValence, valence >= 3 for
+/// points not on a boundary, edge lengths in [r_min, r_max] (short edges as
+/// an exempt set, above), and as many components as the surface started with.
+CheckReport measure(const Surface &s);
+
+/// measure(), throwing InvariantError with the first problem found.
+CheckReport check(const Surface &s);
+
+} // namespace velogrow

@@ -1,0 +1,47 @@
+#include "velogrow/sim/reorder.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+namespace velogrow {
+
+namespace {
+uint64_t spread3(uint64_t x) {
+  x &= 0x1FFFFF;
+  x = (x | x << 32) & 0x1F00000000FFFFULL;
+  x = (x | x << 16) & 0x1F0000FF0000FFULL;
+  x = (x | x << 8) & 0x100F00F00F00F00FULL;
+  x = (x | x << 4) & 0x10C30C30C30C30C3ULL;
+  x = (x | x << 2) & 0x1249249249249249ULL;
+  return x;
+}
+} // namespace
+
+std::vector<int32_t> morton_order(const Surface &s, float cell) {
+  const int32_t n = s.num_points();
+  std::vector<std::pair<uint64_t, int32_t>> keys(static_cast<std::size_t>(n));
+  const float inv = 1.0f / cell;
+  constexpr int64_t off = int64_t{1} << 20;
+  for (int32_t i = 0; i < n; ++i) {
+    const auto &p = s.positions()[i];
+    auto c = [&](float v) {
+      return static_cast<uint64_t>(static_cast<int64_t>(std::floor(v * inv)) + off);
+    };
+    keys[static_cast<std::size_t>(i)] = {spread3(c(p.x)) | spread3(c(p.y)) << 1 | spread3(c(p.z)) << 2,
+                                         i};
+  }
+  std::sort(keys.begin(), keys.end());
+  std::vector<int32_t> order(static_cast<std::size_t>(n));
+  for (int32_t k = 0; k < n; ++k)
+    order[static_cast<std::size_t>(k)] = keys[static_cast<std::size_t>(k)].second;
+  return order;
+}
+
+void morton_reorder(Surface &s, float cell) {
+  const auto order = morton_order(s, cell);
+  s.permute(order);
+  s.reset_appended();
+}
+
+} // namespace velogrow

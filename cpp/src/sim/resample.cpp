@@ -1,0 +1,450 @@
+#include "velogrow/sim/resample.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <tuple>
+
+#include <glm/geometric.hpp>
+
+namespace velogrow {
+
+namespace {
+
+inline int min_valence(const Surface &s, int32_t v) { return s.is_boundary(v) ? 2 : 4; }
+
+void ring_insert_after(Surface &s, int32_t v, int pos, int32_t x) {
+  int32_t *r = s.ring_data(v);
+  const int n = s.valence(v);
+  std::memmove(r + pos + 2, r + pos + 1, sizeof(int32_t) * static_cast<std::size_t>(n - pos - 1));
+  r[pos + 1] = x;
+  s.set_valence(v, n + 1);
+}
+
+void ring_remove_at(Surface &s, int32_t v, int pos) {
+  int32_t *r = s.ring_data(v);
+  const int n = s.valence(v);
+  std::memmove(r + pos, r + pos + 1, sizeof(int32_t) * static_cast<std::size_t>(n - pos - 1));
+  s.set_valence(v, n - 1);
+}
+
+void ring_replace(Surface &s, int32_t v, int32_t from, int32_t to) {
+  const int k = s.find_in_ring(v, from);
+  if (k >= 0)
+    s.ring_data(v)[k] = to;
+}
+
+glm::vec3 tri_normal(const glm::vec3 &a, const glm::vec3 &b, const glm::vec3 &c) {
+  return glm::cross(b - a, c - a);
+}
+
+float length2(const glm::vec3 &v) { return glm::dot(v, v); }
+
+} // namespace
+
+int32_t split_edge(Surface &s, int32_t i, int32_t j) {
+  const int32_t a = s.left_of(i, j);  // triangle (i, j, a)
+  const int32_t b = s.right_of(i, j); // triangle (i, b, j)
+  if (a < 0 && b < 0)
+    return -1;
+  if ((a >= 0 && s.valence(a) >= kMaxValence) || (b >= 0 && s.valence(b) >= kMaxValence))
+    return -1;
+  const int32_t m = s.append_interpolated(i, j);
+  auto &P = s.positions();
+  auto &N = s.normals();
+  // Thesis 4.1.2: project the interpolated normal onto the plane midway
+  // between the spawning points, perpendicular to their edge.
+  const glm::vec3 d = P[j] - P[i];
+  const float dl = glm::length(d);
+  if (dl > 0.0f) {
+    const glm::vec3 e = d / dl;
+    const glm::vec3 n1e = N[m];
+    const glm::vec3 proj = n1e - glm::dot(n1e, e) * e;
+    const float pl = glm::length(proj);
+    if (pl > 1e-6f)
+      N[m] = proj / pl;
+  }
+  ring_replace(s, i, j, m);
+  ring_replace(s, j, i, m);
+  if (a >= 0)
+    ring_insert_after(s, a, s.find_in_ring(a, i), m); // a: i, m, j
+  if (b >= 0)
+    ring_insert_after(s, b, s.find_in_ring(b, j), m); // b: j, m, i
+  int32_t *r = s.ring_data(m);
+  if (a >= 0 && b >= 0) {
+    r[0] = a, r[1] = i, r[2] = b, r[3] = j;
+    s.set_valence(m, 4);
+    s.set_boundary(m, false);
+  } else if (a >= 0) {
+    r[0] = j, r[1] = a, r[2] = i;
+    s.set_valence(m, 3);
+    s.set_boundary(m, true);
+  } else {
+    r[0] = i, r[1] = b, r[2] = j;
+    s.set_valence(m, 3);
+    s.set_boundary(m, true);
+  }
+  return m;
+}
+
+CollapseVeto collapse_edge(Surface &s, int32_t i, int32_t j) {
+  if (i == j || !s.has_edge(i, j))
+    return CollapseVeto::NotAnEdge;
+  const int32_t a = s.left_of(i, j);
+  const int32_t b = s.right_of(i, j);
+  const bool bi = s.is_boundary(i), bj = s.is_boundary(j);
+  const bool boundary_edge = a < 0 || b < 0;
+  // An interior edge joining two boundary points would pinch the surface.
+  if (bi && bj && !boundary_edge)
+    return CollapseVeto::Boundary;
+  // Link condition: the only common neighbours are the opposite vertices.
+  for (int32_t x : s.ring(j))
+    if (x != i && x != a && x != b && s.has_edge(i, x))
+      return CollapseVeto::Link;
+  for (int32_t v : {a, b})
+    if (v >= 0 && s.valence(v) - 1 < min_valence(s, v))
+      return CollapseVeto::Valence;
+
+  auto &P = s.positions();
+  // Candidate positions for the fused point: the midpoint (the thesis'
+  // interpolation) first, then either endpoint, which often passes the
+  // long-edge guard when the midpoint does not. A boundary point stays put.
+  glm::vec3 candidates[3] = {0.5f * (P[i] + P[j]), P[i], P[j]};
+  int num_candidates = 3;
+  if (bi && !bj) {
+    candidates[0] = P[i];
+    num_candidates = 1;
+  } else if (bj && !bi) {
+    candidates[0] = P[j];
+    num_candidates = 1;
+  }
+
+  // Oriented pairs (u -> w) of the surviving triangles around i and j,
+  // with j renamed to i, chained into i's new ring.
+  struct Pair {
+    int32_t u, w;
+    glm::vec3 old_normal;
+  };
+  Pair pairs[2 * kMaxValence];
+  int np = 0;
+  for (int32_t c : {i, j}) {
+    const auto r = s.ring(c);
+    const int n = static_cast<int>(r.size());
+    const int faces = s.is_boundary(c) ? n - 1 : n;
+    const int32_t other = c == i ? j : i;
+    for (int k = 0; k < faces; ++k) {
+      const int32_t u = r[k], w = r[(k + 1) % n];
+      if (u == other || w == other)
+        continue;
+      pairs[np++] = {u, w, tri_normal(P[c], P[u], P[w])};
+    }
+  }
+  const float r_max2 = s.params().r_max * s.params().r_max;
+  CollapseVeto geometric = CollapseVeto::LongEdge;
+  glm::vec3 target{};
+  bool found_target = false;
+  for (int c = 0; c < num_candidates && !found_target; ++c) {
+    const glm::vec3 t = candidates[c];
+    bool ok = true;
+    for (int k = 0; k < np && ok; ++k) {
+      const glm::vec3 nn = tri_normal(t, P[pairs[k].u], P[pairs[k].w]);
+      if (glm::dot(nn, pairs[k].old_normal) <= 0.0f || length2(nn) < 1e-12f) {
+        geometric = CollapseVeto::Fold;
+        ok = false;
+      } else if (length2(P[pairs[k].u] - t) > r_max2 || length2(P[pairs[k].w] - t) > r_max2) {
+        ok = false;
+      }
+    }
+    if (ok) {
+      target = t;
+      found_target = true;
+    }
+  }
+  if (!found_target)
+    return geometric;
+  const bool new_boundary = bi || bj;
+  int32_t chain[kMaxValence + 1];
+  int len = 0;
+  {
+    // Start of an open chain: a u that is no pair's w.
+    int start = 0;
+    if (new_boundary) {
+      start = -1;
+      for (int k = 0; k < np && start < 0; ++k) {
+        bool is_target = false;
+        for (int q = 0; q < np; ++q)
+          is_target |= pairs[q].w == pairs[k].u;
+        if (!is_target)
+          start = k;
+      }
+      if (start < 0)
+        return CollapseVeto::Link;
+    }
+    if (np + (new_boundary ? 1 : 0) > kMaxValence)
+      return CollapseVeto::Valence;
+    int32_t cur = pairs[start].u;
+    chain[len++] = cur;
+    for (int step = 0; step < np; ++step) {
+      int found = -1;
+      for (int q = 0; q < np; ++q)
+        if (pairs[q].u == cur) {
+          if (found >= 0)
+            return CollapseVeto::Link;
+          found = q;
+        }
+      if (found < 0)
+        return CollapseVeto::Link;
+      cur = pairs[found].w;
+      if (!new_boundary && step + 1 == np) {
+        if (cur != chain[0])
+          return CollapseVeto::Link;
+        break;
+      }
+      chain[len++] = cur;
+    }
+    if (len != np + (new_boundary ? 1 : 0))
+      return CollapseVeto::Link;
+  }
+  if (len < (new_boundary ? 2 : 4))
+    return CollapseVeto::Valence;
+
+  // Commit.
+  s.merge_attributes(i, j);
+  P[i] = target;
+  for (int32_t x : s.ring(j))
+    if (x != i && x != a && x != b)
+      ring_replace(s, x, j, i);
+  for (int32_t v : {a, b})
+    if (v >= 0)
+      ring_remove_at(s, v, s.find_in_ring(v, j));
+  std::memcpy(s.ring_data(i), chain, sizeof(int32_t) * static_cast<std::size_t>(len));
+  s.set_valence(i, len);
+  s.set_boundary(i, new_boundary);
+  s.set_valence(j, 0);
+  s.kill(j);
+  return CollapseVeto::None;
+}
+
+bool flip_improves_valence(const Surface &s, int32_t i, int32_t j) {
+  const int32_t a = s.left_of(i, j), b = s.right_of(i, j);
+  if (a < 0 || b < 0)
+    return false;
+  auto dev = [&](int32_t v, int delta) {
+    const int target = s.is_boundary(v) ? 4 : 6;
+    return std::abs(s.valence(v) + delta - target);
+  };
+  const int before = dev(i, 0) + dev(j, 0) + dev(a, 0) + dev(b, 0);
+  const int after = dev(i, -1) + dev(j, -1) + dev(a, 1) + dev(b, 1);
+  return after < before;
+}
+
+bool flip_edge(Surface &s, int32_t i, int32_t j) {
+  const int32_t a = s.left_of(i, j), b = s.right_of(i, j);
+  if (a < 0 || b < 0 || a == b || s.has_edge(a, b))
+    return false;
+  auto floor_of = [&](int32_t v) { return s.is_boundary(v) ? 3 : 4; };
+  if (s.valence(i) - 1 < floor_of(i) || s.valence(j) - 1 < floor_of(j))
+    return false;
+  if (s.valence(a) >= kMaxValence || s.valence(b) >= kMaxValence)
+    return false;
+  const auto &P = s.positions();
+  const float l2 = length2(P[a] - P[b]);
+  const float rmin = s.params().r_min, rmax = s.params().r_max;
+  if (l2 < rmin * rmin || l2 > rmax * rmax)
+    return false;
+  const glm::vec3 o1 = tri_normal(P[i], P[j], P[a]), o2 = tri_normal(P[i], P[b], P[j]);
+  const glm::vec3 n1 = tri_normal(P[a], P[i], P[b]), n2 = tri_normal(P[b], P[j], P[a]);
+  const float lo1 = glm::length(o1), lo2 = glm::length(o2);
+  const float ln1 = glm::length(n1), ln2 = glm::length(n2);
+  if (lo1 <= 0.0f || lo2 <= 0.0f || ln1 <= 1e-12f || ln2 <= 1e-12f)
+    return false;
+  // Only nearly flat quads: flipping across a crease would cut the shape.
+  if (glm::dot(o1, o2) < 0.8f * lo1 * lo2)
+    return false;
+  const glm::vec3 avg = o1 / lo1 + o2 / lo2;
+  if (glm::dot(n1, avg) <= 0.0f || glm::dot(n2, avg) <= 0.0f || glm::dot(n1, n2) <= 0.0f)
+    return false;
+  ring_remove_at(s, i, s.find_in_ring(i, j));      // i: b, j, a -> b, a
+  ring_remove_at(s, j, s.find_in_ring(j, i));      // j: a, i, b -> a, b
+  ring_insert_after(s, a, s.find_in_ring(a, i), b); // a: i, b, j
+  ring_insert_after(s, b, s.find_in_ring(b, j), a); // b: j, a, i
+  return true;
+}
+
+namespace {
+
+struct EdgeLen {
+  float len2;
+  int32_t i, j;
+};
+
+void flip_around(Surface &s, std::vector<int32_t> &touched, StepStats &stats) {
+  std::sort(touched.begin(), touched.end());
+  touched.erase(std::unique(touched.begin(), touched.end()), touched.end());
+  for (int sweep = 0; sweep < 2; ++sweep) {
+    int64_t flips = 0;
+    for (int32_t v : touched) {
+      if (s.is_dead(v))
+        continue;
+      // The ring changes under a flip; walk a copy.
+      int32_t copy[kMaxValence];
+      const auto r = s.ring(v);
+      const int n = static_cast<int>(r.size());
+      std::copy(r.begin(), r.end(), copy);
+      for (int k = 0; k < n; ++k)
+        if (s.has_edge(v, copy[k]) && flip_improves_valence(s, v, copy[k]) &&
+            flip_edge(s, v, copy[k]))
+          ++flips;
+    }
+    stats.flipped += flips;
+    if (flips == 0)
+      break;
+  }
+}
+
+} // namespace
+
+void resample(Surface &s, StepStats &stats) {
+  const float rmax2 = s.params().r_max * s.params().r_max;
+  const float rmin2 = s.params().r_min * s.params().r_min;
+  const auto &P = s.positions();
+  std::vector<int32_t> touched;
+  std::vector<EdgeLen> edges;
+
+  // Spawn: longest first; new edges all touch new points, so later rounds
+  // rescan only those.
+  std::vector<int32_t> scan;
+  bool full = true;
+  for (int round = 0; round < 32; ++round) {
+    edges.clear();
+    auto consider = [&](int32_t v) {
+      for (int32_t w : s.ring(v)) {
+        const float l2 = length2(P[v] - P[w]);
+        if (l2 > rmax2 && (!full || v < w))
+          edges.push_back({l2, std::min(v, w), std::max(v, w)});
+      }
+    };
+    if (full) {
+      for (int32_t v = 0; v < s.num_points(); ++v)
+        consider(v);
+    } else {
+      for (int32_t v : scan)
+        consider(v);
+    }
+    if (edges.empty())
+      break;
+    std::sort(edges.begin(), edges.end(), [](const EdgeLen &x, const EdgeLen &y) {
+      return std::tie(y.len2, x.i, x.j) < std::tie(x.len2, y.i, y.j);
+    });
+    edges.erase(std::unique(edges.begin(), edges.end(),
+                            [](const EdgeLen &x, const EdgeLen &y) { return x.i == y.i && x.j == y.j; }),
+                edges.end());
+    scan.clear();
+    for (const auto &e : edges) {
+      if (!s.has_edge(e.i, e.j))
+        continue;
+      const int32_t m = split_edge(s, e.i, e.j);
+      if (m < 0) {
+        ++stats.deferred_splits;
+        continue;
+      }
+      ++stats.spawned;
+      scan.push_back(m);
+      touched.push_back(m);
+      for (int32_t w : s.ring(m))
+        touched.push_back(w);
+    }
+    full = false;
+    if (scan.empty())
+      break;
+  }
+
+  // Fuse: shortest first.
+  edges.clear();
+  for (int32_t v = 0; v < s.num_points(); ++v)
+    for (int32_t w : s.ring(v))
+      if (v < w) {
+        const float l2 = length2(P[v] - P[w]);
+        if (l2 < rmin2)
+          edges.push_back({l2, v, w});
+      }
+  std::sort(edges.begin(), edges.end(), [](const EdgeLen &x, const EdgeLen &y) {
+    return std::tie(x.len2, x.i, x.j) < std::tie(y.len2, y.i, y.j);
+  });
+  for (const auto &e : edges) {
+    if (s.is_dead(e.i) || s.is_dead(e.j) || !s.has_edge(e.i, e.j))
+      continue;
+    if (length2(P[e.i] - P[e.j]) >= rmin2)
+      continue;
+    // Keep the boundary point so the boundary keeps its shape.
+    int32_t keep = e.i, drop = e.j;
+    if (s.is_boundary(drop) && !s.is_boundary(keep))
+      std::swap(keep, drop);
+    if (collapse_edge(s, keep, drop) == CollapseVeto::None) {
+      ++stats.fused;
+      touched.push_back(keep);
+      for (int32_t w : s.ring(keep))
+        touched.push_back(w);
+      continue;
+    }
+    // Remedy for a refused fuse: flip the short edge away when the flip is
+    // acceptable; otherwise relaxation lengthens it over the next steps.
+    if (s.left_of(e.i, e.j) >= 0 && s.right_of(e.i, e.j) >= 0 && flip_edge(s, e.i, e.j)) {
+      ++stats.flipped;
+      touched.push_back(e.i);
+      touched.push_back(e.j);
+      continue;
+    }
+    ++stats.refused_fuses;
+  }
+
+  flip_around(s, touched, stats);
+  s.compact();
+}
+
+void relax_tangential(Surface &s, float weight) {
+  const int32_t n = s.num_points();
+  auto &P = s.positions();
+  const auto &N = s.normals();
+  std::vector<glm::vec3> next(P.begin(), P.end());
+  for (int32_t i = 0; i < n; ++i) {
+    if (s.is_boundary(i) || s.valence(i) == 0)
+      continue;
+    glm::vec3 c(0.0f);
+    for (int32_t w : s.ring(i))
+      c += P[w];
+    c /= static_cast<float>(s.valence(i));
+    glm::vec3 d = c - P[i];
+    d -= glm::dot(d, N[i]) * N[i];
+    next[i] = P[i] + weight * d;
+  }
+  std::copy(next.begin(), next.end(), P.begin());
+}
+
+void resample_to_density(Surface &s, int max_rounds) {
+  const float rmin = s.params().r_min, rmax = s.params().r_max;
+  for (int round = 0; round < max_rounds; ++round) {
+    StepStats st;
+    resample(s, st);
+    s.recompute_normals();
+    relax_tangential(s, 0.3f);
+    bool ok = true;
+    const auto &P = s.positions();
+    for (int32_t v = 0; v < s.num_points() && ok; ++v)
+      for (int32_t w : s.ring(v)) {
+        const float l = glm::length(P[v] - P[w]);
+        if (l > rmax || l < rmin) {
+          ok = false;
+          break;
+        }
+      }
+    if (ok && st.spawned == 0 && st.fused == 0)
+      break;
+  }
+  // Relaxation may have stretched an edge past r_max; one last split pass.
+  StepStats st;
+  resample(s, st);
+  s.recompute_normals();
+}
+
+} // namespace velogrow

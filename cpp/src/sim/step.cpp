@@ -1,0 +1,156 @@
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <string>
+
+#include <glm/geometric.hpp>
+
+#include "velogrow/core/errors.hpp"
+#include "velogrow/sim/parallel.hpp"
+#include "velogrow/sim/reorder.hpp"
+#include "velogrow/sim/resample.hpp"
+#include "velogrow/sim/step_workspace.hpp"
+#include "velogrow/surface/surface.hpp"
+
+namespace velogrow {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+// Linked points stop approaching at this fraction of r_min (see
+// evolution_control.hpp); above check.hpp's floor for short edges.
+constexpr float kLinkedFloor = 0.8f;
+
+double ms_since(Clock::time_point t) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+}
+} // namespace
+
+StepStats Surface::step(int n) {
+  if (n < 0)
+    throw InvalidInput("step(n): n must be >= 0, got " + std::to_string(n));
+  if (!work_)
+    work_ = std::make_unique<StepWorkspace>();
+  StepStats total;
+  for (int k = 0; k < n; ++k)
+    total += work_->advance(*this);
+  return total;
+}
+
+void StepWorkspace::recompute_normals(Surface &s, int workers) {
+  const auto &P = s.positions();
+  auto &N = s.normals();
+  parallel_for(s.num_points(), workers, [&](int64_t b, int64_t e, int) {
+    for (int64_t ii = b; ii < e; ++ii) {
+      const auto i = static_cast<int32_t>(ii);
+      const auto r = s.ring(i);
+      const int v = static_cast<int>(r.size());
+      const int faces = s.is_boundary(i) ? v - 1 : v;
+      glm::vec3 acc(0.0f);
+      const glm::vec3 p = P[i];
+      for (int f = 0; f < faces; ++f)
+        acc += glm::cross(P[r[f]] - p, P[r[(f + 1) % v]] - p);
+      const float l = glm::length(acc);
+      if (l > 1e-20f)
+        N[i] = acc / l;
+    }
+  });
+}
+
+StepStats StepWorkspace::advance(Surface &s) {
+  const auto t0 = Clock::now();
+  StepStats st;
+  st.steps = 1;
+  const Params &prm = s.params();
+  const int workers = resolve_threads(prm.threads);
+  const int32_t n0 = s.num_points();
+
+  float max_speed2 = 0.0f;
+  const auto &V = s.velocities();
+  for (int32_t i = 0; i < n0; ++i) {
+    const float v2 = glm::dot(V[i], V[i]);
+    if (!std::isfinite(v2))
+      throw InvalidInput("point " + std::to_string(i) +
+                         " has a non-finite velocity; set finite velocities before step()");
+    max_speed2 = std::max(max_speed2, v2);
+  }
+  const double max_speed = std::sqrt(static_cast<double>(max_speed2));
+  st.max_speed = max_speed;
+  const double max_move = prm.substep_fraction * prm.r_min;
+  const double need = std::ceil(max_speed * prm.dt / max_move);
+  if (need > kMaxSubsteps)
+    throw InvalidInput("the fastest point moves " + std::to_string(max_speed * prm.dt) +
+                       " per step, which needs " + std::to_string(need) + " substeps (limit " +
+                       std::to_string(kMaxSubsteps) + "); lower the velocities or dt");
+  const int nsub = std::max(1, static_cast<int>(need));
+  const float h = prm.dt / static_cast<float>(nsub);
+  const float reach = prm.r_max;
+  const float cell = prm.effective_cell_size();
+
+  for (int sub = 0; sub < nsub; ++sub) {
+    auto t = Clock::now();
+    const int32_t n = s.num_points();
+    const auto &P = s.positions();
+    const auto &N = s.normals();
+    const auto &Vs = s.velocities();
+    grid_.build({P.data(), static_cast<std::size_t>(n)}, cell);
+    disp_.resize(static_cast<std::size_t>(n));
+    const float relax = prm.relax;
+    const float rmin2 = prm.r_min * prm.r_min;
+    parallel_for(n, workers, [&](int64_t b, int64_t e, int) {
+      for (int64_t ii = b; ii < e; ++ii) {
+        const auto i = static_cast<int32_t>(ii);
+        glm::vec3 d = Vs[i] * h;
+        // Tangential relaxation rides along with motion, so it is checked by
+        // evolution control like any other displacement. It acts where the
+        // surface moves and where a refused fuse left a short edge.
+        if (relax > 0.0f && !s.is_boundary(i)) {
+          const bool moving = d.x != 0.0f || d.y != 0.0f || d.z != 0.0f;
+          glm::vec3 c(0.0f);
+          float shortest2 = rmin2;
+          const auto r = s.ring(i);
+          for (int32_t w : r) {
+            c += P[w];
+            const glm::vec3 e = P[w] - P[i];
+            shortest2 = std::min(shortest2, glm::dot(e, e));
+          }
+          if (moving || shortest2 < rmin2) {
+            c = c / static_cast<float>(r.size()) - P[i];
+            c -= glm::dot(c, N[i]) * N[i];
+            d += relax * c;
+          }
+        }
+        disp_[static_cast<std::size_t>(i)] = d;
+      }
+    });
+    // Relaxation adds at most relax x (ring spread) <= relax x r_max.
+    const float max_move_sub = static_cast<float>(max_speed) * h + relax * prm.r_max;
+    st.held += controlled_move(s, disp_, grid_, reach, kLinkedFloor * prm.r_min, max_move_sub,
+                               workers, scratch_, held_);
+    st.ms_move += ms_since(t);
+
+    t = Clock::now();
+    resample(s, st);
+    st.ms_resample += ms_since(t);
+
+    t = Clock::now();
+    if (prm.face_normals)
+      recompute_normals(s, workers);
+    st.ms_normals += ms_since(t);
+    ++st.substeps;
+  }
+  s.set_time(s.time() + static_cast<double>(prm.dt));
+  s.set_steps_done(s.steps_done() + 1);
+
+  if (prm.reorder_fraction > 0.0f &&
+      static_cast<double>(s.appended_since_reorder()) >
+          prm.reorder_fraction * static_cast<double>(s.num_points())) {
+    const auto t = Clock::now();
+    morton_reorder(s, cell);
+    ++st.reorders;
+    st.ms_reorder += ms_since(t);
+  }
+  st.ms_total = ms_since(t0);
+  return st;
+}
+
+} // namespace velogrow

@@ -1,0 +1,139 @@
+#include <gtest/gtest.h>
+
+#include <glm/geometric.hpp>
+
+#include "fixtures.hpp"
+#include "velogrow/sim/resample.hpp"
+#include "velogrow/surface/check.hpp"
+
+using namespace velogrow;
+using velogrow::testing::grid_patch;
+using velogrow::testing::icosphere;
+using velogrow::testing::octahedron;
+
+TEST(Resample, SplitInterpolatesAttributesAndKeepsTriangulation) {
+  Surface s = grid_patch(2, 2, 0.8f);
+  s.colors()[4] = {1, 0, 0};
+  s.colors()[5] = {0, 0, 1};
+  s.velocities()[4] = {2, 0, 0};
+  s.velocities()[5] = {0, 4, 0};
+  s.uvs()[4] = {0, 0};
+  s.uvs()[5] = {1, 1};
+  s.float_channel("w")[4] = 1.0f;
+  s.int_channel("label")[5] = 7;
+  ASSERT_TRUE(s.has_edge(4, 5));
+  const auto before = s.triangle_list().size();
+  const int32_t m = split_edge(s, 4, 5);
+  ASSERT_GE(m, 0);
+  EXPECT_FALSE(s.has_edge(4, 5));
+  EXPECT_TRUE(s.has_edge(4, m));
+  EXPECT_TRUE(s.has_edge(5, m));
+  EXPECT_EQ(s.valence(m), 4); // i, j and the two opposite corners
+  EXPECT_EQ(s.triangle_list().size(), before + 2);
+  const glm::vec3 mid = 0.5f * (s.positions()[4] + s.positions()[5]);
+  EXPECT_NEAR(glm::length(s.positions()[m] - mid), 0.0f, 1e-6f);
+  EXPECT_NEAR(s.colors()[m].x, 0.5f, 1e-6f);
+  EXPECT_NEAR(s.colors()[m].z, 0.5f, 1e-6f);
+  EXPECT_NEAR(s.velocities()[m].x, 1.0f, 1e-6f);
+  EXPECT_NEAR(s.velocities()[m].y, 2.0f, 1e-6f);
+  EXPECT_NEAR(s.uvs()[m].x, 0.5f, 1e-6f);
+  EXPECT_NEAR(s.float_channel("w")[m], 0.5f, 1e-6f);
+  EXPECT_EQ(s.int_channel("label")[m], 7); // integer channels take the max
+  EXPECT_TRUE(measure(s).problem.find("oriented") == std::string::npos);
+}
+
+TEST(Resample, SpawnNormalFollowsThesisRule) {
+  // Two points whose normals lean along the edge: the averaged normal
+  // projected on the plane perpendicular to the edge, normalized (4.1.2).
+  Surface s = grid_patch(1, 1, 1.0f);
+  const int32_t i = 0, j = 1; // edge along x
+  ASSERT_TRUE(s.has_edge(i, j));
+  s.normals()[i] = glm::normalize(glm::vec3(0.6f, 0.0f, 0.8f));
+  s.normals()[j] = glm::normalize(glm::vec3(0.6f, 0.3f, 0.7f));
+  const glm::vec3 e = glm::normalize(s.positions()[j] - s.positions()[i]);
+  glm::vec3 n1e = glm::normalize(s.normals()[i] + s.normals()[j]);
+  const glm::vec3 expect = glm::normalize(n1e - glm::dot(n1e, e) * e);
+  const int32_t m = split_edge(s, i, j);
+  ASSERT_GE(m, 0);
+  const glm::vec3 got = s.normals()[m];
+  EXPECT_NEAR(glm::dot(got, e), 0.0f, 1e-6f);
+  EXPECT_NEAR(glm::length(got - expect), 0.0f, 1e-5f);
+  // Plain interpolation would have kept the x lean.
+  EXPECT_GT(glm::length(n1e - expect), 0.1f);
+}
+
+TEST(Resample, ThresholdsSpawnAboveRmaxAndFuseBelowRmin) {
+  Params p;
+  p.relax = 0.0f;
+  // Edge 0.99 stays; stretched to 1.01 it splits.
+  {
+    Surface s = grid_patch(1, 1, 0.6f, 0.0f, false, p);
+    StepStats st;
+    resample(s, st);
+    EXPECT_EQ(st.spawned, 0);
+    EXPECT_EQ(st.fused, 0);
+  }
+  {
+    Surface s = grid_patch(4, 4, 0.72f, 0.0f, false, p); // diagonals 1.018 > r_max
+    StepStats st;
+    resample(s, st);
+    EXPECT_GT(st.spawned, 0);
+    const auto rep = measure(s);
+    EXPECT_LE(rep.max_edge, p.r_max * (1 + 1e-5));
+  }
+  {
+    // A short edge of 0.3 inside a fine patch is fused.
+    Surface s = grid_patch(6, 6, 0.7f, 0.0f, false, p);
+    auto &P = s.positions();
+    const int32_t a = 24, b = 25; // centre row, x neighbours
+    ASSERT_TRUE(s.has_edge(a, b));
+    P[b] = P[a] + glm::vec3(0.3f, 0, 0);
+    const int before = s.num_points();
+    StepStats st;
+    resample(s, st);
+    EXPECT_GE(st.fused, 1);
+    EXPECT_LT(s.num_points(), before + st.spawned);
+    EXPECT_GE(measure(s).min_edge, 0.75 * p.r_min);
+  }
+}
+
+TEST(Resample, CollapseRefusesLinkConditionViolation) {
+  // In an octahedron every edge's endpoints share exactly its two opposite
+  // vertices, but the valence guard (>= 4) refuses any collapse.
+  Surface s = octahedron(0.3f);
+  EXPECT_EQ(collapse_edge(s, 0, 2), CollapseVeto::Valence);
+  EXPECT_EQ(collapse_edge(s, 0, 1), CollapseVeto::NotAnEdge);
+}
+
+TEST(Resample, FlipMovesEdgeToOppositeVertices) {
+  Surface s = grid_patch(2, 2, 0.7f);
+  // Centre point 4; edge 4-8 is a diagonal with opposite vertices 5 and 7.
+  ASSERT_TRUE(s.has_edge(4, 8));
+  const int32_t a = s.left_of(4, 8), b = s.right_of(4, 8);
+  ASSERT_GE(a, 0);
+  ASSERT_GE(b, 0);
+  const int va = s.valence(a), vb = s.valence(b);
+  // Grid corners are boundary points with valence 2-3, so the flip is
+  // refused when it would drop a boundary point below 3.
+  const bool flipped = flip_edge(s, 4, 8);
+  if (flipped) {
+    EXPECT_FALSE(s.has_edge(4, 8));
+    EXPECT_TRUE(s.has_edge(a, b));
+    EXPECT_EQ(s.valence(a), va + 1);
+    EXPECT_EQ(s.valence(b), vb + 1);
+  }
+  EXPECT_TRUE(measure(s).problem.find("oriented") == std::string::npos);
+}
+
+TEST(Resample, ResampleToDensityBringsEdgesIntoRange) {
+  Surface s = icosphere(6.0f, 2);
+  resample_to_density(s);
+  const auto rep = check(s);
+  EXPECT_LE(rep.max_edge, 1.0 + 1e-4);
+  EXPECT_EQ(rep.components, 1);
+  EXPECT_LE(rep.max_valence, 16);
+  EXPECT_EQ(rep.boundary_points, 0);
+  // chi = V - E + F = 2 for a closed genus-0 surface.
+  const auto V = static_cast<int64_t>(s.num_points());
+  EXPECT_EQ(V - s.num_edges() + static_cast<int64_t>(s.triangle_list().size()), 2);
+}

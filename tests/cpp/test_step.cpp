@@ -1,0 +1,177 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include <glm/geometric.hpp>
+
+#include "fixtures.hpp"
+#include "velogrow/core/errors.hpp"
+#include "velogrow/sim/resample.hpp"
+#include "velogrow/surface/check.hpp"
+
+using namespace velogrow;
+using velogrow::testing::grid_patch;
+using velogrow::testing::icosphere;
+
+namespace {
+
+Surface seed_sphere(float r, const Params &p = {}) {
+  Surface s = icosphere(r, 3, p);
+  resample_to_density(s);
+  return s;
+}
+
+void inflate(Surface &s, float speed) {
+  for (int32_t i = 0; i < s.num_points(); ++i)
+    s.velocities()[i] = s.normals()[i] * speed;
+}
+
+double min_distance_between(const Surface &s, const std::vector<uint8_t> &side) {
+  double best = 1e30;
+  const auto &P = s.positions();
+  for (int32_t i = 0; i < s.num_points(); ++i)
+    for (int32_t j = 0; j < s.num_points(); ++j)
+      if (side[i] == 0 && side[j] == 1)
+        best = std::min<double>(best, glm::length(P[i] - P[j]));
+  return best;
+}
+
+} // namespace
+
+TEST(Step, IntegratesVelocityTimesDt) {
+  Params p;
+  p.relax = 0.0f;
+  Surface s = grid_patch(4, 4, 0.7f, 0.0f, false, p);
+  for (int32_t i = 0; i < s.num_points(); ++i)
+    s.velocities()[i] = {0.0f, 0.0f, 2.0f};
+  s.step(3);
+  for (int32_t i = 0; i < s.num_points(); ++i)
+    EXPECT_NEAR(s.positions()[i].z, 0.6f, 1e-5f);
+  EXPECT_NEAR(s.time(), 0.3, 1e-6);
+}
+
+TEST(Step, LargeVelocityUsesSubstepsWithoutTearing) {
+  Surface s = seed_sphere(4.0f);
+  inflate(s, 40.0f); // 4 units per step, 13x r_min
+  const auto st = s.step(3);
+  EXPECT_GT(st.substeps, 3 * 10);
+  const auto rep = check(s);
+  EXPECT_EQ(rep.components, 1);
+  // A pure inflation keeps the sphere round: radius 4 + 3 * 4 = 16.
+  double rmin = 1e9, rmax = 0;
+  for (int32_t i = 0; i < s.num_points(); ++i) {
+    const double r = glm::length(s.positions()[i]);
+    rmin = std::min(rmin, r);
+    rmax = std::max(rmax, r);
+  }
+  EXPECT_GT(rmin, 14.0);
+  EXPECT_LT(rmax, 17.0);
+}
+
+TEST(Step, RejectsNonFiniteVelocity) {
+  Surface s = seed_sphere(3.0f);
+  const auto before = s.positions()[0];
+  s.velocities()[5] = {NAN, 0.0f, 0.0f};
+  EXPECT_THROW(s.step(), InvalidInput);
+  EXPECT_EQ(s.positions()[0], before);
+  EXPECT_THROW(s.step(-1), InvalidInput);
+}
+
+TEST(Step, DeterministicAcrossRunsAndThreadCounts) {
+  Params one;
+  one.threads = 1;
+  Params two;
+  two.threads = 2;
+  Surface a = seed_sphere(5.0f, one), b = seed_sphere(5.0f, two);
+  for (Surface *s : {&a, &b})
+    for (int k = 0; k < 40; ++k) {
+      for (int32_t i = 0; i < s->num_points(); ++i)
+        s->velocities()[i] = s->normals()[i] * (1.0f + 0.5f * std::sin(3.0f * s->positions()[i].x));
+      s->step();
+    }
+  ASSERT_EQ(a.num_points(), b.num_points());
+  ASSERT_EQ(a.num_edges(), b.num_edges());
+  for (int32_t i = 0; i < a.num_points(); ++i) {
+    ASSERT_EQ(a.positions()[i], b.positions()[i]) << i;
+    ASSERT_EQ(a.normals()[i], b.normals()[i]) << i;
+    ASSERT_TRUE(std::equal(a.ring(i).begin(), a.ring(i).end(), b.ring(i).begin()));
+  }
+}
+
+TEST(Step, TwoApproachingSheetsStopApartNeverLinked) {
+  // Thesis figure 4.12: two parallel sheets driven toward each other.
+  Params p;
+  Surface top = grid_patch(12, 12, 0.7f, 2.0f, true, p);
+  Surface bottom = grid_patch(12, 12, 0.7f, -2.0f, false, p);
+  // Join them into one surface of two components.
+  std::vector<glm::vec3> v;
+  std::vector<std::array<int32_t, 3>> f;
+  for (const Surface *s : {&bottom, &top}) {
+    const auto off = static_cast<int32_t>(v.size());
+    for (int32_t i = 0; i < s->num_points(); ++i)
+      v.push_back(s->positions()[i]);
+    for (auto t : s->triangle_list())
+      f.push_back({t[0] + off, t[1] + off, t[2] + off});
+  }
+  Surface s = Surface::from_triangles(v, f, p);
+  ASSERT_EQ(s.initial_components(), 2);
+  for (int step = 0; step < 120; ++step) {
+    for (int32_t i = 0; i < s.num_points(); ++i)
+      s.velocities()[i] = {0.0f, 0.0f, s.positions()[i].z < 0.0f ? 1.0f : -1.0f};
+    s.step();
+    ASSERT_NO_THROW(check(s)) << "step " << step;
+  }
+  std::vector<uint8_t> side(static_cast<std::size_t>(s.num_points()));
+  for (int32_t i = 0; i < s.num_points(); ++i)
+    side[i] = s.positions()[i].z > 0.0f;
+  for (int32_t i = 0; i < s.num_points(); ++i)
+    for (int32_t j : s.ring(i))
+      ASSERT_EQ(side[i], side[j]) << "sheets linked";
+  EXPECT_EQ(s.count_components(), 2);
+  const double gap = min_distance_between(s, side);
+  EXPECT_GT(gap, 0.35);
+  EXPECT_LT(gap, 1.2); // they did come close: held, not frozen far apart
+}
+
+TEST(Step, PinchedSphereNeverBlends) {
+  // Opposite velocities squash a sphere from both poles.
+  Surface s = seed_sphere(5.0f);
+  for (int step = 0; step < 80; ++step) {
+    for (int32_t i = 0; i < s.num_points(); ++i) {
+      const float z = s.positions()[i].z;
+      s.velocities()[i] = {0.0f, 0.0f, z > 0.0f ? -1.5f : 1.5f};
+    }
+    s.step();
+    ASSERT_NO_THROW(check(s)) << "step " << step;
+  }
+  // Top and bottom caps (points above/below the rim band) stay apart.
+  const auto &P = s.positions();
+  const auto &N = s.normals();
+  double gap = 1e30;
+  for (int32_t i = 0; i < s.num_points(); ++i)
+    for (int32_t j = 0; j < s.num_points(); ++j)
+      if (N[i].z > 0.7f && N[j].z < -0.7f)
+        gap = std::min<double>(gap, glm::length(P[i] - P[j]));
+  EXPECT_GT(gap, 0.35);
+  EXPECT_EQ(s.count_components(), 1);
+}
+
+TEST(Step, LongInflationPassesCheckEveryStep) {
+  Surface s = seed_sphere(6.0f);
+  int64_t spawned = 0;
+  for (int step = 0; step < 2000; ++step) {
+    // A slow inflation (0.005 per step) so 2,000 steps stay small enough
+    // for a test: the radius grows from 6 to 16 and the points ~7x.
+    inflate(s, 0.05f);
+    spawned += s.step().spawned;
+    const auto rep = measure(s);
+    ASSERT_TRUE(rep.ok) << "step " << step << ": " << rep.problem;
+  }
+  const auto rep = check(s);
+  EXPECT_GT(spawned, 1000);
+  EXPECT_LE(rep.max_valence, 16);
+  EXPECT_GE(rep.mean_valence, 5.0);
+  EXPECT_LE(rep.mean_valence, 7.0);
+  EXPECT_EQ(rep.boundary_points, 0);
+  EXPECT_GE(rep.min_valence, 3);
+}
