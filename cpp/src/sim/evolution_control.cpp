@@ -8,9 +8,9 @@
 
 namespace velogrow {
 
-int64_t controlled_move(Surface &s, std::span<const glm::vec3> disp, const SpatialHash &grid,
-                        float reach, float floor, float max_move, int workers,
-                        EvolutionScratch &scratch, std::vector<uint8_t> &held) {
+int64_t controlled_move(Surface &s, std::span<const glm::vec3> disp, const glm::vec3 *vel_only,
+                        const SpatialHash &grid, float reach, float floor, float max_move,
+                        int workers, EvolutionScratch &scratch, std::vector<uint8_t> &held) {
   const float floor2 = floor * floor;
   const int32_t n = s.num_points();
   const auto &P = s.positions();
@@ -34,32 +34,29 @@ int64_t controlled_move(Surface &s, std::span<const glm::vec3> disp, const Spati
       next[static_cast<std::size_t>(i)] = p;
       if (d.x == 0.0f && d.y == 0.0f && d.z == 0.0f)
         continue;
-      const glm::vec3 q = p + d;
       const auto r = s.ring(i);
       const int v = static_cast<int>(r.size());
-      bool ok = true;
-      // Fold guard: none of i's triangles may turn over.
       const int faces = s.is_boundary(i) ? v - 1 : v;
-      for (int k = 0; k < faces && ok; ++k) {
-        const glm::vec3 a = P[r[k]], c = P[r[(k + 1) % v]];
-        ok = glm::dot(glm::cross(a - p, c - p), glm::cross(a - q, c - q)) > 0.0f;
-      }
-      if (ok) {
-        const uint64_t stamp = (gen << 32) | static_cast<uint32_t>(i);
-        for (int32_t x : r)
-          mark[static_cast<std::size_t>(x)] = stamp;
-        const glm::vec3 ni = N[i];
-        // Candidates are judged at their current and at their proposed
-        // position, so two points approaching each other in one substep are
-        // both held (Jacobi order would otherwise let both move).
-        ok = grid.for_each_near(q, reach + max_move, [&](int32_t o, const glm::vec3 &po) {
+      const uint64_t stamp = (gen << 32) | static_cast<uint32_t>(i);
+      for (int32_t x : r)
+        mark[static_cast<std::size_t>(x)] = stamp;
+      const glm::vec3 ni = N[i];
+      auto allowed = [&](const glm::vec3 &q) {
+        // Fold guard: none of i's triangles may turn over.
+        for (int k = 0; k < faces; ++k) {
+          const glm::vec3 a = P[r[k]], c = P[r[(k + 1) % v]];
+          if (glm::dot(glm::cross(a - p, c - p), glm::cross(a - q, c - q)) <= 0.0f)
+            return false;
+        }
+        return grid.for_each_near(q, reach + max_move, [&](int32_t o, const glm::vec3 &po) {
           if (o == i)
             return true;
-          const glm::vec3 po2 = po + disp[static_cast<std::size_t>(o)];
           const glm::vec3 dp = po - p;
           const float old2 = glm::dot(dp, dp);
+          const glm::vec3 po2 = po + disp[static_cast<std::size_t>(o)];
           const glm::vec3 d1 = po - q, d2 = po2 - q;
-          const float near2 = std::min(glm::dot(d1, d1), glm::dot(d2, d2));
+          const float now2 = glm::dot(d1, d1), next2 = glm::dot(d2, d2);
+          const float near2 = std::min(now2, next2);
           if (near2 >= reach2 || near2 >= old2)
             return true; // out of reach, or not approaching
           bool local = mark[static_cast<std::size_t>(o)] == stamp; // 1-ring
@@ -69,25 +66,67 @@ int64_t controlled_move(Surface &s, std::span<const glm::vec3> disp, const Spati
                 local = true; // 2-ring, same side
                 break;
               }
-          // Locally connected points may come as close as `floor` (then
-          // resampling fuses them); anything else must stay out of reach.
-          return local && near2 >= floor2;
+          if (!local)
+            return false; // another part of the surface: stay out of reach
+          // Locally connected points move together; judge them where both
+          // are going, and let them come as close as `floor` (resampling
+          // fuses them below r_min). Judging them also where the other is
+          // now holds points needlessly while a surface inflates.
+          return next2 >= floor2 || next2 >= old2;
         });
+      };
+      // Relaxation is optional: if the full move is refused, try the
+      // velocity alone before holding the point.
+      const glm::vec3 q = p + d;
+      bool ok = allowed(q);
+      glm::vec3 dest = q;
+      if (!ok && vel_only) {
+        const glm::vec3 dv = vel_only[static_cast<std::size_t>(i)];
+        if (dv != d && (dv.x != 0.0f || dv.y != 0.0f || dv.z != 0.0f)) {
+          dest = p + dv;
+          ok = allowed(dest);
+        }
       }
       if (ok)
-        next[static_cast<std::size_t>(i)] = q;
+        next[static_cast<std::size_t>(i)] = dest;
       else {
         held[static_cast<std::size_t>(i)] = 1;
         ++held_count[static_cast<std::size_t>(w)];
       }
     }
   });
-  auto &Pm = s.positions();
-  for (int32_t i = 0; i < n; ++i)
-    Pm[i] = next[static_cast<std::size_t>(i)];
   int64_t total = 0;
   for (auto c : held_count)
     total += c;
+  // A point judged against where a linked neighbour was going must not end
+  // within `floor` of it when that neighbour was held after all; hold such
+  // points too, in index order until nothing changes (deterministic).
+  for (int pass = 0; pass < 16 && total > 0; ++pass) {
+    bool changed = false;
+    for (int32_t i = 0; i < n; ++i) {
+      if (held[static_cast<std::size_t>(i)] || next[static_cast<std::size_t>(i)] == P[i])
+        continue;
+      const glm::vec3 q = next[static_cast<std::size_t>(i)];
+      for (int32_t o : s.ring(i)) {
+        if (!held[static_cast<std::size_t>(o)])
+          continue;
+        const glm::vec3 a = P[o] - q, b = P[o] - P[i];
+        const float now2 = glm::dot(a, a);
+        if (now2 < floor2 && now2 < glm::dot(b, b)) {
+          held[static_cast<std::size_t>(i)] = 1;
+          next[static_cast<std::size_t>(i)] = P[i];
+          ++total;
+          changed = true;
+          break;
+        }
+      }
+    }
+    if (!changed)
+      break;
+  }
+  auto &Pm = s.positions();
+  for (int32_t i = 0; i < n; ++i)
+    Pm[i] = next[static_cast<std::size_t>(i)];
   return total;
 }
 

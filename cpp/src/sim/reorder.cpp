@@ -28,8 +28,8 @@ std::vector<int32_t> morton_order(const Surface &s, float cell) {
     auto c = [&](float v) {
       return static_cast<uint64_t>(static_cast<int64_t>(std::floor(v * inv)) + off);
     };
-    keys[static_cast<std::size_t>(i)] = {spread3(c(p.x)) | spread3(c(p.y)) << 1 | spread3(c(p.z)) << 2,
-                                         i};
+    keys[static_cast<std::size_t>(i)] = {
+        spread3(c(p.x)) | spread3(c(p.y)) << 1 | spread3(c(p.z)) << 2, i};
   }
   std::sort(keys.begin(), keys.end());
   std::vector<int32_t> order(static_cast<std::size_t>(n));

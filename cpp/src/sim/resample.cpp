@@ -11,7 +11,9 @@ namespace velogrow {
 
 namespace {
 
-inline int min_valence(const Surface &s, int32_t v) { return s.is_boundary(v) ? 2 : 4; }
+inline int min_valence(const Surface &s, int32_t v) {
+  return s.is_boundary(v) ? 2 : 4;
+}
 
 void ring_insert_after(Surface &s, int32_t v, int pos, int32_t x) {
   int32_t *r = s.ring_data(v);
@@ -38,7 +40,9 @@ glm::vec3 tri_normal(const glm::vec3 &a, const glm::vec3 &b, const glm::vec3 &c)
   return glm::cross(b - a, c - a);
 }
 
-float length2(const glm::vec3 &v) { return glm::dot(v, v); }
+float length2(const glm::vec3 &v) {
+  return glm::dot(v, v);
+}
 
 } // namespace
 
@@ -140,6 +144,8 @@ CollapseVeto collapse_edge(Surface &s, int32_t i, int32_t j) {
     }
   }
   const float r_max2 = s.params().r_max * s.params().r_max;
+  // A fuse must not leave an edge shorter than the one it removes.
+  const float short2 = length2(P[i] - P[j]);
   CollapseVeto geometric = CollapseVeto::LongEdge;
   glm::vec3 target{};
   bool found_target = false;
@@ -151,8 +157,9 @@ CollapseVeto collapse_edge(Surface &s, int32_t i, int32_t j) {
       if (glm::dot(nn, pairs[k].old_normal) <= 0.0f || length2(nn) < 1e-12f) {
         geometric = CollapseVeto::Fold;
         ok = false;
-      } else if (length2(P[pairs[k].u] - t) > r_max2 || length2(P[pairs[k].w] - t) > r_max2) {
-        ok = false;
+      } else {
+        const float lu = length2(P[pairs[k].u] - t), lw = length2(P[pairs[k].w] - t);
+        ok = lu <= r_max2 && lw <= r_max2 && lu > short2 && lw > short2;
       }
     }
     if (ok) {
@@ -264,8 +271,8 @@ bool flip_edge(Surface &s, int32_t i, int32_t j) {
   const glm::vec3 avg = o1 / lo1 + o2 / lo2;
   if (glm::dot(n1, avg) <= 0.0f || glm::dot(n2, avg) <= 0.0f || glm::dot(n1, n2) <= 0.0f)
     return false;
-  ring_remove_at(s, i, s.find_in_ring(i, j));      // i: b, j, a -> b, a
-  ring_remove_at(s, j, s.find_in_ring(j, i));      // j: a, i, b -> a, b
+  ring_remove_at(s, i, s.find_in_ring(i, j));       // i: b, j, a -> b, a
+  ring_remove_at(s, j, s.find_in_ring(j, i));       // j: a, i, b -> a, b
   ring_insert_after(s, a, s.find_in_ring(a, i), b); // a: i, b, j
   ring_insert_after(s, b, s.find_in_ring(b, j), a); // b: j, a, i
   return true;
@@ -336,9 +343,10 @@ void resample(Surface &s, StepStats &stats) {
     std::sort(edges.begin(), edges.end(), [](const EdgeLen &x, const EdgeLen &y) {
       return std::tie(y.len2, x.i, x.j) < std::tie(x.len2, y.i, y.j);
     });
-    edges.erase(std::unique(edges.begin(), edges.end(),
-                            [](const EdgeLen &x, const EdgeLen &y) { return x.i == y.i && x.j == y.j; }),
-                edges.end());
+    edges.erase(
+        std::unique(edges.begin(), edges.end(),
+                    [](const EdgeLen &x, const EdgeLen &y) { return x.i == y.i && x.j == y.j; }),
+        edges.end());
     scan.clear();
     for (const auto &e : edges) {
       if (!s.has_edge(e.i, e.j))

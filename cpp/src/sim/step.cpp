@@ -94,6 +94,7 @@ StepStats StepWorkspace::advance(Surface &s) {
     const auto &Vs = s.velocities();
     grid_.build({P.data(), static_cast<std::size_t>(n)}, cell);
     disp_.resize(static_cast<std::size_t>(n));
+    vel_disp_.resize(static_cast<std::size_t>(n));
     const float relax = prm.relax;
     const float rmin2 = prm.r_min * prm.r_min;
     parallel_for(n, workers, [&](int64_t b, int64_t e, int) {
@@ -119,13 +120,14 @@ StepStats StepWorkspace::advance(Surface &s) {
             d += relax * c;
           }
         }
+        vel_disp_[static_cast<std::size_t>(i)] = Vs[i] * h;
         disp_[static_cast<std::size_t>(i)] = d;
       }
     });
     // Relaxation adds at most relax x (ring spread) <= relax x r_max.
     const float max_move_sub = static_cast<float>(max_speed) * h + relax * prm.r_max;
-    st.held += controlled_move(s, disp_, grid_, reach, kLinkedFloor * prm.r_min, max_move_sub,
-                               workers, scratch_, held_);
+    st.held += controlled_move(s, disp_, vel_disp_.data(), grid_, reach, kLinkedFloor * prm.r_min,
+                               max_move_sub, workers, scratch_, held_);
     st.ms_move += ms_since(t);
 
     t = Clock::now();

@@ -67,7 +67,9 @@ StepStats &StepStats::operator+=(const StepStats &o) {
   return *this;
 }
 
-Surface::Surface(const Params &params) : params_(params) { params_.validate(); }
+Surface::Surface(const Params &params) : params_(params) {
+  params_.validate();
+}
 Surface::~Surface() = default;
 Surface::Surface(Surface &&) noexcept = default;
 Surface &Surface::operator=(Surface &&) noexcept = default;

@@ -7,9 +7,9 @@ namespace velogrow {
 /// units; scale r_min, r_max and cell_size together to grow at another
 /// spacing (r_min = 0.01, r_max = 0.02 grows at a 2 cm spacing in metres).
 struct Params {
-  float r_min = 0.5f;  ///< edges shorter than this are fused (thesis 4.1)
-  float r_max = 1.0f;  ///< edges longer than this spawn a midpoint
-  float dt = 0.1f;     ///< seconds per step (thesis 3.3)
+  float r_min = 0.5f; ///< edges shorter than this are fused (thesis 4.1)
+  float r_max = 1.0f; ///< edges longer than this spawn a midpoint
+  float dt = 0.1f;    ///< seconds per step (thesis 3.3)
   /// Side of a hash-grid cell; 0 means "r_max". Must be >= the reach
   /// (evolution-control radius) so a query touches only 27 cells.
   float cell_size = 0.0f;

@@ -66,8 +66,7 @@ private:
   std::vector<glm::vec3> cell_pos_; // their positions, same order
 };
 
-template <class Fn>
-bool SpatialHash::for_each_near(const glm::vec3 &c, float r, Fn &&fn) const {
+template <class Fn> bool SpatialHash::for_each_near(const glm::vec3 &c, float r, Fn &&fn) const {
   if (slots_.empty())
     return true;
   const auto lo = [&](float v) { return static_cast<int64_t>(std::floor((v - r) * inv_cell_)); };

@@ -7,17 +7,17 @@ namespace velogrow {
 struct StepStats {
   int64_t steps = 0;
   int64_t substeps = 0;
-  int64_t spawned = 0;        ///< points created by edge splits
-  int64_t fused = 0;          ///< points removed by edge collapses
-  int64_t flipped = 0;        ///< edges flipped to even out valences
-  int64_t held = 0;           ///< point-substeps held by evolution control
-  int64_t refused_fuses = 0;  ///< short edges whose collapse a guard refused
-  int64_t deferred_splits = 0;///< long edges left for a later pass (valence cap)
-  int64_t reorders = 0;       ///< Morton re-sorts of the point arrays
-  double max_speed = 0.0;     ///< fastest point's speed seen
+  int64_t spawned = 0;         ///< points created by edge splits
+  int64_t fused = 0;           ///< points removed by edge collapses
+  int64_t flipped = 0;         ///< edges flipped to even out valences
+  int64_t held = 0;            ///< point-substeps held by evolution control
+  int64_t refused_fuses = 0;   ///< short edges whose collapse a guard refused
+  int64_t deferred_splits = 0; ///< long edges left for a later pass (valence cap)
+  int64_t reorders = 0;        ///< Morton re-sorts of the point arrays
+  double max_speed = 0.0;      ///< fastest point's speed seen
   // Wall time per phase, milliseconds.
-  double ms_move = 0.0;       ///< grid build + evolution control + integrate
-  double ms_resample = 0.0;   ///< split, collapse, flip
+  double ms_move = 0.0;     ///< grid build + evolution control + integrate
+  double ms_resample = 0.0; ///< split, collapse, flip
   double ms_relax = 0.0;
   double ms_normals = 0.0;
   double ms_reorder = 0.0;

@@ -28,7 +28,7 @@ private:
   void recompute_normals(Surface &s, int workers);
   SpatialHash grid_;
   EvolutionScratch scratch_;
-  std::vector<glm::vec3> disp_;
+  std::vector<glm::vec3> disp_, vel_disp_;
   std::vector<uint8_t> held_;
 };
 

@@ -1,0 +1,50 @@
+#pragma once
+// The binary surface file (.vgs): the exact state of a growing surface,
+// little-endian, floats bit-exact, protected by a checksum.
+//
+// Layout, version 1 (offsets in bytes; all integers little-endian):
+//     0  char[8]  magic "VELOGROW"
+//     8  u32      format version (1)
+//    12  u32      endianness marker 0x01020304 (bytes 04 03 02 01)
+//    16  f32 x 6  Params r_min, r_max, dt, cell_size, substep_fraction, relax
+//    40  u8       Params face_normals (0 or 1)
+//    41  i32      Params threads
+//    45  f32      Params reorder_fraction
+//    49  f64      time
+//    57  i64      steps_done
+//    65  i32      initial_components
+//    69  i64      appended_since_reorder
+//    77  u64      num_points N (0 or 3 .. 2^31-1)
+//    85  f32[N*3] positions, then normals, velocities, colors (each N*3)
+//        f32[N*2] uvs
+//        u8[N]    valences (<= 16), then u8[N] boundary flags (0 or 1)
+//        i32[..]  rings: the first valence entries of each point, in order
+//        u32      channel count C, then per channel:
+//                   u8 type (0 float32, 1 int32), u32 name length L
+//                   (1 .. 4096), L bytes of name, N x 4 bytes of values
+//        u64      FNV-1a 64 checksum of every byte before it
+// Nothing may follow the checksum.
+#include <cstdint>
+#include <string>
+#include <string_view>
+
+#include "velogrow/surface/surface.hpp"
+
+namespace velogrow {
+
+inline constexpr std::string_view kBinaryMagic = "VELOGROW";
+inline constexpr uint32_t kBinaryFormatVersion = 1;
+
+/// Encodes s. Throws InvalidInput if s's state is not sound (see
+/// find_state_defect), so every file written can be read back.
+std::string serialize_binary(const Surface &s);
+
+/// Decodes a surface; `source` names the data in error messages (a path).
+/// Throws FormatError naming the offset, field and value of the first
+/// problem. Never allocates more than a small multiple of bytes.size().
+Surface deserialize_binary(std::string_view bytes, std::string_view source = "surface data");
+
+/// The FNV-1a 64 hash the format uses as its checksum.
+uint64_t surface_checksum(std::string_view bytes);
+
+} // namespace velogrow

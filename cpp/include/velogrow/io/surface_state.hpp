@@ -1,0 +1,40 @@
+#pragma once
+// What the surface file formats share: the check that a surface's stored
+// state is sound (run before saving and after loading, so a file that loads
+// is one the simulation can work on), and the allocation of a surface of a
+// given size for a loader to decode into.
+#include <cstddef>
+#include <cstdint>
+#include <string>
+
+#include "velogrow/core/params.hpp"
+#include "velogrow/surface/surface.hpp"
+
+namespace velogrow {
+
+/// Longest channel name the file formats store, in bytes.
+inline constexpr std::size_t kMaxChannelNameLength = 4096;
+
+/// Describes the first defect of s's state, or returns "" when it is sound.
+/// Checks: valid Params; finite time; steps_done, initial_components and
+/// appended_since_reorder >= 0; attribute arrays of num_points() entries; no
+/// dead point; finite positions, normals, velocities, colors and uvs;
+/// valences in [2, kMaxValence] on the boundary and [3, kMaxValence] inside;
+/// ring entries in range, not the point itself, not repeated; symmetric
+/// edges (j in ring(i) iff i in ring(j)); every triangle (i, ring[k],
+/// ring[k+1]) found in the same rotational order in the rings of its other two
+/// vertices (which also makes the boundary flags consistent); channels with
+/// non-empty, unique names of at most kMaxChannelNameLength bytes, one finite
+/// value per point. Valences are checked before any ring is read.
+std::string find_state_defect(const Surface &s);
+
+/// A surface of n points (n == 0 or n >= 3) with the given (valid) params,
+/// for a loader to overwrite: attributes hold placeholders, valences are 0
+/// except for points 0-2, there are no channels. appended_since_reorder() is
+/// `appended`, clamped to [0, n - 3] (Surface has no setter for it, so the
+/// counter is rebuilt by appending; a larger count differs only when it makes
+/// the reorder decision differently, i.e. for reorder_fraction >= (n-3)/n).
+/// Throws InvalidInput for n in {1, 2} or n < 0.
+Surface make_blank_surface(const Params &params, int32_t n, int64_t appended);
+
+} // namespace velogrow

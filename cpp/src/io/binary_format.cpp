@@ -1,0 +1,360 @@
+#include "velogrow/io/binary_format.hpp"
+
+#include <bit>
+#include <cstring>
+#include <limits>
+#include <type_traits>
+#include <vector>
+
+#include "velogrow/core/errors.hpp"
+#include "velogrow/io/surface_state.hpp"
+
+namespace velogrow {
+
+namespace {
+
+static_assert(sizeof(glm::vec3) == 12 && sizeof(glm::vec2) == 8, "glm vectors must be packed");
+
+constexpr uint32_t kEndianMarker = 0x01020304u;
+constexpr std::size_t kParamsAt = 16;
+constexpr std::size_t kTimeAt = 49;
+constexpr std::size_t kStepsAt = 57;
+constexpr std::size_t kComponentsAt = 65;
+constexpr std::size_t kAppendedAt = 69;
+constexpr std::size_t kNumPointsAt = 77;
+constexpr std::size_t kArraysAt = 85;
+/// Bytes a point takes at least: 4 vec3, 1 vec2, valence and boundary.
+constexpr std::size_t kMinPointBytes = 4 * 12 + 8 + 2;
+constexpr uint8_t kFloatChannel = 0;
+constexpr uint8_t kIntChannel = 1;
+
+class Writer {
+public:
+  void bytes(std::string_view b) { out_.append(b); }
+  void u8(uint8_t v) { out_.push_back(static_cast<char>(v)); }
+  void u32(uint32_t v) {
+    for (int k = 0; k < 4; ++k)
+      u8(static_cast<uint8_t>(v >> (8 * k)));
+  }
+  void u64(uint64_t v) {
+    for (int k = 0; k < 8; ++k)
+      u8(static_cast<uint8_t>(v >> (8 * k)));
+  }
+  void i32(int32_t v) { u32(static_cast<uint32_t>(v)); }
+  void i64(int64_t v) { u64(static_cast<uint64_t>(v)); }
+  void f32(float v) { u32(std::bit_cast<uint32_t>(v)); }
+  void f64(double v) { u64(std::bit_cast<uint64_t>(v)); }
+  /// Appends an array of 4-byte scalars or of glm vectors of floats.
+  template <class T> void array(const T *data, std::size_t count) {
+    if constexpr (std::endian::native == std::endian::little) {
+      if (count)
+        out_.append(reinterpret_cast<const char *>(data), count * sizeof(T));
+    } else {
+      for (std::size_t i = 0; i < count; ++i) {
+        if constexpr (std::is_same_v<T, float> || std::is_same_v<T, int32_t>) {
+          u32(std::bit_cast<uint32_t>(data[i]));
+        } else {
+          for (int c = 0; c < data[i].length(); ++c)
+            f32(data[i][c]);
+        }
+      }
+    }
+  }
+  std::string &str() { return out_; }
+
+private:
+  std::string out_;
+};
+
+/// Reads little-endian fields at absolute offsets of a buffer whose bounds
+/// the caller has checked (the scan below checks every section first).
+class Bytes {
+public:
+  explicit Bytes(std::string_view d) : d_(d) {}
+  uint8_t u8(std::size_t at) const { return static_cast<uint8_t>(d_[at]); }
+  uint32_t u32(std::size_t at) const {
+    uint32_t v = 0;
+    for (int k = 3; k >= 0; --k)
+      v = (v << 8) | u8(at + static_cast<std::size_t>(k));
+    return v;
+  }
+  uint64_t u64(std::size_t at) const {
+    uint64_t v = 0;
+    for (int k = 7; k >= 0; --k)
+      v = (v << 8) | u8(at + static_cast<std::size_t>(k));
+    return v;
+  }
+  int32_t i32(std::size_t at) const { return static_cast<int32_t>(u32(at)); }
+  /// Copies count 4-byte scalars or glm float vectors starting at `at`.
+  template <class T> void array(std::size_t at, T *dst, std::size_t count) const {
+    if constexpr (std::endian::native == std::endian::little) {
+      if (count)
+        std::memcpy(static_cast<void *>(dst), d_.data() + at, count * sizeof(T));
+    } else {
+      for (std::size_t i = 0; i < count; ++i, at += sizeof(T)) {
+        if constexpr (std::is_same_v<T, float> || std::is_same_v<T, int32_t>) {
+          dst[i] = std::bit_cast<T>(u32(at));
+        } else {
+          for (int c = 0; c < dst[i].length(); ++c)
+            dst[i][c] = f32(at + 4u * static_cast<std::size_t>(c));
+        }
+      }
+    }
+  }
+  int64_t i64(std::size_t at) const { return static_cast<int64_t>(u64(at)); }
+  float f32(std::size_t at) const { return std::bit_cast<float>(u32(at)); }
+  double f64(std::size_t at) const { return std::bit_cast<double>(u64(at)); }
+
+private:
+  std::string_view d_;
+};
+
+struct ChannelSection {
+  uint8_t type;
+  std::string_view name;
+  std::size_t values; // offset of the N values
+};
+
+/// Where each section of a file lies, found without allocating per count.
+struct Layout {
+  uint64_t n = 0;
+  std::size_t pos = 0, nrm = 0, vel = 0, col = 0, uv = 0, val = 0, bnd = 0, ring = 0;
+  std::vector<ChannelSection> channels;
+  std::size_t checksum = 0;
+};
+
+class Scanner {
+public:
+  Scanner(std::string_view d, std::string_view source) : d_(d), b_(d), src_(source) {}
+
+  [[noreturn]] void fail(const std::string &msg) const {
+    throw FormatError(std::string(src_) + ": " + msg);
+  }
+  [[noreturn]] void truncated(const std::string &what) const {
+    fail("truncated at byte " + std::to_string(d_.size()) + " while reading " + what);
+  }
+  std::size_t remaining() const { return d_.size() - at_; }
+  /// Claims `count` items of `size` bytes; reports the item it runs out in.
+  std::size_t take(uint64_t count, std::size_t size, const char *what, const char *item = "point") {
+    if (remaining() / size < count) {
+      if (count == 1)
+        truncated(what);
+      truncated(std::string(what) + " of " + item + " " + std::to_string(remaining() / size));
+    }
+    const std::size_t start = at_;
+    at_ += static_cast<std::size_t>(count * size);
+    return start;
+  }
+
+  Layout scan() {
+    Layout L;
+    const std::size_t m = std::min(d_.size(), kBinaryMagic.size());
+    if (d_.substr(0, m) != kBinaryMagic.substr(0, m))
+      fail("bad magic: not a velogrow surface file");
+    take(1, kBinaryMagic.size(), "the magic");
+    const uint32_t version = b_.u32(take(1, 4, "the format version"));
+    if (version != kBinaryFormatVersion)
+      fail("unsupported format version " + std::to_string(version) + " (this build reads " +
+           std::to_string(kBinaryFormatVersion) + ")");
+    const uint32_t marker = b_.u32(take(1, 4, "the endianness marker"));
+    if (marker == 0x04030201u)
+      fail("the file is big-endian; this build reads little-endian files only");
+    if (marker != kEndianMarker)
+      fail("bad endianness marker 0x" + hex(marker) + " at byte 12");
+    take(1, kNumPointsAt - kParamsAt, "the parameters and time");
+    L.n = b_.u64(take(1, 8, "num_points"));
+    if (L.n > static_cast<uint64_t>(std::numeric_limits<int32_t>::max()))
+      fail("num_points = " + std::to_string(L.n) + " at byte " + std::to_string(kNumPointsAt) +
+           " exceeds the limit of " + std::to_string(std::numeric_limits<int32_t>::max()));
+    L.pos = take(L.n, 12, "positions");
+    L.nrm = take(L.n, 12, "normals");
+    L.vel = take(L.n, 12, "velocities");
+    L.col = take(L.n, 12, "colors");
+    L.uv = take(L.n, 8, "uvs");
+    L.val = take(L.n, 1, "valences");
+    L.bnd = take(L.n, 1, "boundary flags");
+    L.ring = at_;
+    for (uint64_t i = 0; i < L.n; ++i) {
+      const uint8_t v = b_.u8(L.val + i);
+      if (v > kMaxValence)
+        fail("point " + std::to_string(i) + " has valence " + std::to_string(v) + " (byte " +
+             std::to_string(L.val + i) + "), more than the maximum " + std::to_string(kMaxValence));
+      if (remaining() / 4 < v)
+        truncated("the ring of point " + std::to_string(i));
+      at_ += 4u * v;
+    }
+    const uint32_t count = b_.u32(take(1, 4, "the channel count"));
+    for (uint32_t c = 0; c < count; ++c) {
+      const std::string which = "channel " + std::to_string(c);
+      ChannelSection ch;
+      ch.type = b_.u8(take(1, 1, ("the type of " + which).c_str()));
+      if (ch.type != kFloatChannel && ch.type != kIntChannel)
+        fail(which + " has unknown type " + std::to_string(ch.type) + " at byte " +
+             std::to_string(at_ - 1) + " (0 = float, 1 = int)");
+      const uint32_t len = b_.u32(take(1, 4, ("the name length of " + which).c_str()));
+      if (len == 0 || len > kMaxChannelNameLength)
+        fail(which + " has name length " + std::to_string(len) + " at byte " +
+             std::to_string(at_ - 4) + " (must be 1 .. " + std::to_string(kMaxChannelNameLength) +
+             ")");
+      ch.name = d_.substr(take(1, len, ("the name of " + which).c_str()), len);
+      const std::string named = "channel '" + std::string(ch.name) + "'";
+      ch.values = take(L.n, 4, ("the values of " + named).c_str());
+      L.channels.push_back(ch);
+    }
+    L.checksum = take(1, 8, "the checksum");
+    if (at_ != d_.size())
+      fail(std::to_string(d_.size() - at_) +
+           " bytes of trailing garbage after the checksum at byte " + std::to_string(L.checksum));
+    return L;
+  }
+
+  static std::string hex(uint64_t v) {
+    static constexpr char digits[] = "0123456789abcdef";
+    std::string s;
+    do {
+      s.insert(s.begin(), digits[v & 15]);
+      v >>= 4;
+    } while (v);
+    return s;
+  }
+
+private:
+  std::string_view d_;
+  Bytes b_;
+  std::string_view src_;
+  std::size_t at_ = 0;
+};
+
+} // namespace
+
+uint64_t surface_checksum(std::string_view bytes) {
+  uint64_t h = 0xcbf29ce484222325ull;
+  for (char c : bytes) {
+    h ^= static_cast<uint8_t>(c);
+    h *= 0x100000001b3ull;
+  }
+  return h;
+}
+
+std::string serialize_binary(const Surface &s) {
+  if (const std::string defect = find_state_defect(s); !defect.empty())
+    throw InvalidInput("cannot save surface: " + defect);
+  const Params &p = s.params();
+  const auto n = static_cast<std::size_t>(s.num_points());
+  Writer w;
+  w.str().reserve(kArraysAt + n * (kMinPointBytes + 6 * 4) + 16);
+  w.bytes(kBinaryMagic);
+  w.u32(kBinaryFormatVersion);
+  w.u32(kEndianMarker);
+  for (float f : {p.r_min, p.r_max, p.dt, p.cell_size, p.substep_fraction, p.relax})
+    w.f32(f);
+  w.u8(p.face_normals ? 1 : 0);
+  w.i32(p.threads);
+  w.f32(p.reorder_fraction);
+  w.f64(s.time());
+  w.i64(s.steps_done());
+  w.i32(s.initial_components());
+  w.i64(s.appended_since_reorder());
+  w.u64(n);
+  w.array(s.positions().data(), n);
+  w.array(s.normals().data(), n);
+  w.array(s.velocities().data(), n);
+  w.array(s.colors().data(), n);
+  w.array(s.uvs().data(), n);
+  for (std::size_t i = 0; i < n; ++i)
+    w.u8(static_cast<uint8_t>(s.valence(static_cast<int32_t>(i))));
+  for (std::size_t i = 0; i < n; ++i)
+    w.u8(s.is_boundary(static_cast<int32_t>(i)) ? 1 : 0);
+  for (std::size_t i = 0; i < n; ++i)
+    w.array(s.ring(static_cast<int32_t>(i)).data(), s.ring(static_cast<int32_t>(i)).size());
+  w.u32(static_cast<uint32_t>(s.float_channels().size() + s.int_channels().size()));
+  for (const auto &[name, ch] : s.float_channels()) {
+    w.u8(kFloatChannel);
+    w.u32(static_cast<uint32_t>(name.size()));
+    w.bytes(name);
+    w.array(ch.data(), ch.size());
+  }
+  for (const auto &[name, ch] : s.int_channels()) {
+    w.u8(kIntChannel);
+    w.u32(static_cast<uint32_t>(name.size()));
+    w.bytes(name);
+    w.array(ch.data(), ch.size());
+  }
+  w.u64(surface_checksum(w.str()));
+  return std::move(w.str());
+}
+
+Surface deserialize_binary(std::string_view bytes, std::string_view source) {
+  Scanner sc(bytes, source);
+  const Layout L = sc.scan();
+  const Bytes b(bytes);
+  const uint64_t stored = b.u64(L.checksum);
+  const uint64_t computed = surface_checksum(bytes.substr(0, L.checksum));
+  if (stored != computed)
+    sc.fail("checksum mismatch: file corrupted (stored 0x" + Scanner::hex(stored) +
+            ", computed 0x" + Scanner::hex(computed) + ")");
+
+  Params p;
+  std::size_t at = kParamsAt;
+  for (float *f : {&p.r_min, &p.r_max, &p.dt, &p.cell_size, &p.substep_fraction, &p.relax}) {
+    *f = b.f32(at);
+    at += 4;
+  }
+  const uint8_t face_normals = b.u8(at);
+  if (face_normals > 1)
+    sc.fail("Params.face_normals byte at " + std::to_string(at) + " is " +
+            std::to_string(face_normals) + " (must be 0 or 1)");
+  p.face_normals = face_normals != 0;
+  p.threads = b.i32(at + 1);
+  p.reorder_fraction = b.f32(at + 5);
+  try {
+    p.validate();
+  } catch (const InvalidInput &e) {
+    sc.fail(std::string("invalid parameters: ") + e.what());
+  }
+  const auto n = static_cast<int32_t>(L.n);
+  if (n == 1 || n == 2)
+    sc.fail("num_points = " + std::to_string(n) + ": a surface has 0 or at least 3 points");
+  const int64_t appended = b.i64(kAppendedAt);
+  if (appended < 0)
+    sc.fail("appended_since_reorder = " + std::to_string(appended) + " at byte " +
+            std::to_string(kAppendedAt) + " is negative");
+  Surface s = make_blank_surface(p, n, appended);
+  s.set_time(b.f64(kTimeAt));
+  s.set_steps_done(b.i64(kStepsAt));
+  s.set_initial_components(b.i32(kComponentsAt));
+
+  const auto un = static_cast<std::size_t>(n);
+  b.array(L.pos, s.positions().data(), un);
+  b.array(L.nrm, s.normals().data(), un);
+  b.array(L.vel, s.velocities().data(), un);
+  b.array(L.col, s.colors().data(), un);
+  b.array(L.uv, s.uvs().data(), un);
+  std::size_t r = L.ring;
+  for (int32_t i = 0; i < n; ++i) {
+    const uint8_t flag = b.u8(L.bnd + i);
+    if (flag > 1)
+      sc.fail("point " + std::to_string(i) + " has boundary flag " + std::to_string(flag) +
+              " (byte " + std::to_string(L.bnd + i) + "; must be 0 or 1)");
+    s.set_boundary(i, flag != 0);
+    const int v = b.u8(L.val + i);
+    s.set_valence(i, v);
+    b.array(r, s.ring_data(i), static_cast<std::size_t>(v));
+    r += 4u * static_cast<std::size_t>(v);
+  }
+  for (const ChannelSection &ch : L.channels) {
+    const std::string name(ch.name);
+    if (s.float_channels().count(name) || s.int_channels().count(name))
+      sc.fail("duplicate channel name '" + name + "'");
+    if (ch.type == kFloatChannel) {
+      b.array(ch.values, s.float_channel(name).data(), un);
+    } else {
+      b.array(ch.values, s.int_channel(name).data(), un);
+    }
+  }
+  if (const std::string defect = find_state_defect(s); !defect.empty())
+    sc.fail(defect);
+  return s;
+}
+
+} // namespace velogrow

@@ -1,0 +1,184 @@
+#include "velogrow/io/surface_state.hpp"
+
+#include <algorithm>
+#include <array>
+#include <charconv>
+#include <cmath>
+#include <span>
+
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+
+#include "velogrow/core/errors.hpp"
+
+namespace velogrow {
+
+namespace {
+
+std::string num(double v) {
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
+
+std::string pt(int32_t i) {
+  return "point " + std::to_string(i);
+}
+
+template <int N> bool finite(const glm::vec<N, float> &v) {
+  for (int c = 0; c < N; ++c)
+    if (!std::isfinite(v[c]))
+      return false;
+  return true;
+}
+
+template <int N> std::string show(const glm::vec<N, float> &v) {
+  std::string s = "(";
+  for (int c = 0; c < N; ++c)
+    s += (c ? ", " : "") + num(v[c]);
+  return s + ")";
+}
+
+template <class A> std::string check_attribute(const A &arr, std::size_t n, const char *what) {
+  if (arr.size() != n)
+    return std::string(what) + " array has " + std::to_string(arr.size()) + " entries for " +
+           std::to_string(n) + " points";
+  for (std::size_t i = 0; i < n; ++i)
+    if (!finite(arr[i]))
+      return pt(static_cast<int32_t>(i)) + " has a non-finite " + what + " " + show(arr[i]);
+  return {};
+}
+
+std::string check_name(const std::string &name, const char *kind) {
+  if (name.empty())
+    return std::string("a ") + kind + " channel has an empty name";
+  if (name.size() > kMaxChannelNameLength)
+    return std::string(kind) + " channel name of " + std::to_string(name.size()) +
+           " bytes is longer than " + std::to_string(kMaxChannelNameLength);
+  return {};
+}
+
+} // namespace
+
+std::string find_state_defect(const Surface &s) {
+  try {
+    s.params().validate();
+  } catch (const InvalidInput &e) {
+    return std::string("invalid parameters: ") + e.what();
+  }
+  if (!std::isfinite(s.time()))
+    return "time = " + num(s.time()) + " is not finite";
+  if (s.steps_done() < 0)
+    return "steps_done = " + std::to_string(s.steps_done()) + " is negative";
+  if (s.initial_components() < 0)
+    return "initial_components = " + std::to_string(s.initial_components()) + " is negative";
+  if (s.appended_since_reorder() < 0)
+    return "appended_since_reorder = " + std::to_string(s.appended_since_reorder()) +
+           " is negative";
+
+  const int32_t n = s.num_points();
+  const auto un = static_cast<std::size_t>(n);
+  for (auto msg :
+       {check_attribute(s.positions(), un, "position"), check_attribute(s.normals(), un, "normal"),
+        check_attribute(s.velocities(), un, "velocity"), check_attribute(s.colors(), un, "color"),
+        check_attribute(s.uvs(), un, "uv")})
+    if (!msg.empty())
+      return msg;
+
+  // Pass 1: everything about one ring that needs no other ring.
+  for (int32_t i = 0; i < n; ++i) {
+    if (s.is_dead(i))
+      return pt(i) + " is marked dead (compact() the surface first)";
+    const int v = s.valence(i);
+    if (v > kMaxValence)
+      return pt(i) + " has valence " + std::to_string(v) + ", more than the maximum " +
+             std::to_string(kMaxValence);
+    const int need = s.is_boundary(i) ? 2 : 3;
+    if (v < need)
+      return pt(i) + " has valence " + std::to_string(v) + ", less than the " +
+             std::to_string(need) + " a" + (s.is_boundary(i) ? " boundary" : "n interior") +
+             " point needs";
+    const auto r = s.ring(i);
+    for (int k = 0; k < v; ++k) {
+      const int32_t j = r[k];
+      if (j < 0 || j >= n)
+        return "ring of " + pt(i) + " has out-of-range index " + std::to_string(j) +
+               " (there are " + std::to_string(n) + " points)";
+      if (j == i)
+        return "ring of " + pt(i) + " lists the point itself";
+      for (int m = 0; m < k; ++m)
+        if (r[m] == j)
+          return "ring of " + pt(i) + " lists point " + std::to_string(j) + " twice";
+    }
+  }
+  // Pass 2: agreement between neighbouring rings.
+  for (int32_t i = 0; i < n; ++i) {
+    const auto r = s.ring(i);
+    for (int32_t j : r)
+      if (!s.has_edge(j, i))
+        return "asymmetric ring: " + pt(i) + " lists " + std::to_string(j) +
+               " as a neighbour but " + pt(j) + " does not list " + std::to_string(i);
+  }
+  for (int32_t i = 0; i < n; ++i) {
+    const auto r = s.ring(i);
+    const int v = static_cast<int>(r.size());
+    const int faces = s.is_boundary(i) ? v - 1 : v;
+    for (int k = 0; k < faces; ++k) {
+      const int32_t a = r[k], b = r[(k + 1) % v];
+      const bool at_a = s.left_of(a, b) == i;
+      if (at_a && s.left_of(b, i) == a)
+        continue;
+      const int32_t o = at_a ? b : a; // the vertex whose ring disagrees
+      const std::string rot =
+          at_a ? std::to_string(b) + ", " + std::to_string(i) + ", " + std::to_string(a)
+               : std::to_string(a) + ", " + std::to_string(b) + ", " + std::to_string(i);
+      return "inconsistent orientation or boundary flags: triangle (" + std::to_string(i) + ", " +
+             std::to_string(a) + ", " + std::to_string(b) + ") of the ring of " + pt(i) +
+             " is not (" + rot + ") in the ring of " + pt(o);
+    }
+  }
+
+  for (const auto &[name, ch] : s.float_channels()) {
+    if (auto msg = check_name(name, "float"); !msg.empty())
+      return msg;
+    if (ch.size() != un)
+      return "float channel '" + name + "' has " + std::to_string(ch.size()) + " values for " +
+             std::to_string(n) + " points";
+    for (std::size_t i = 0; i < un; ++i)
+      if (!std::isfinite(ch[i]))
+        return "float channel '" + name + "' has a non-finite value " + num(ch[i]) + " at " +
+               pt(static_cast<int32_t>(i));
+  }
+  for (const auto &[name, ch] : s.int_channels()) {
+    if (auto msg = check_name(name, "int"); !msg.empty())
+      return msg;
+    if (s.float_channels().count(name))
+      return "channel '" + name + "' exists both as a float and as an int channel";
+    if (ch.size() != un)
+      return "int channel '" + name + "' has " + std::to_string(ch.size()) + " values for " +
+             std::to_string(n) + " points";
+  }
+  return {};
+}
+
+Surface make_blank_surface(const Params &params, int32_t n, int64_t appended) {
+  if (n == 0)
+    return Surface(params);
+  if (n < 3)
+    throw InvalidInput("a surface has 0 or at least 3 points, not " + std::to_string(n));
+  // Surface has no public resize: start from one triangle and append.
+  const std::array<glm::vec3, 3> corners = {glm::vec3(0.0f), glm::vec3(1.0f, 0.0f, 0.0f),
+                                            glm::vec3(0.0f, 1.0f, 0.0f)};
+  const std::array<std::array<int32_t, 3>, 1> tri = {{{0, 1, 2}}};
+  Surface s = Surface::from_triangles(corners, tri, params);
+  const int64_t tail = std::clamp<int64_t>(appended, 0, n - 3);
+  const auto base = static_cast<int32_t>(n - tail);
+  while (s.num_points() < base)
+    s.append_interpolated(0, 1);
+  s.reset_appended();
+  while (s.num_points() < n)
+    s.append_interpolated(0, 1);
+  return s;
+}
+
+} // namespace velogrow

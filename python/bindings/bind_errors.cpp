@@ -1,0 +1,58 @@
+#include <pybind11/pybind11.h>
+
+#include "velogrow/core/errors.hpp"
+
+namespace py = pybind11;
+
+namespace velogrow::py_bind {
+
+namespace {
+py::object make_error(py::module_ &m, const char *name, py::handle base, py::handle builtin,
+                      const char *doc) {
+  py::tuple bases = py::make_tuple(base, builtin);
+  std::string qual = std::string("velogrow.") + name;
+  py::object t = py::reinterpret_steal<py::object>(
+      PyErr_NewExceptionWithDoc(qual.c_str(), doc, bases.ptr(), nullptr));
+  m.attr(name) = t;
+  return t;
+}
+
+void raise(const char *type_name, const char *what) {
+  // The translator cannot capture; it finds the classes on the module.
+  py::object t = py::module_::import("velogrow._core").attr(type_name);
+  PyErr_SetString(t.ptr(), what);
+}
+} // namespace
+
+void bind_errors(py::module_ &m) {
+  py::object base = py::reinterpret_steal<py::object>(PyErr_NewExceptionWithDoc(
+      "velogrow.VelogrowError", "Base class of every error velogrow raises.", PyExc_Exception,
+      nullptr));
+  m.attr("VelogrowError") = base;
+  make_error(m, "InvalidInputError", base, PyExc_ValueError,
+             "A parameter, array or mesh is unusable (wrong shape, NaN, negative radius).");
+  make_error(m, "InvalidTypeError", base, PyExc_TypeError, "An array has the wrong dtype.");
+  make_error(m, "FileFormatError", base, PyExc_ValueError,
+             "A file is truncated, corrupted or not a velogrow file.");
+  make_error(m, "FileIOError", base, PyExc_OSError, "A file could not be read or written.");
+  make_error(m, "InvariantError", base, PyExc_RuntimeError,
+             "A surface invariant does not hold (Surface.check).");
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p)
+        std::rethrow_exception(p);
+    } catch (const InvalidType &e) {
+      raise("InvalidTypeError", e.what());
+    } catch (const InvalidInput &e) {
+      raise("InvalidInputError", e.what());
+    } catch (const FormatError &e) {
+      raise("FileFormatError", e.what());
+    } catch (const IoError &e) {
+      raise("FileIOError", e.what());
+    } catch (const InvariantError &e) {
+      raise("InvariantError", e.what());
+    }
+  });
+}
+
+} // namespace velogrow::py_bind

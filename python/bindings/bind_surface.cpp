@@ -1,0 +1,276 @@
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <cstring>
+#include <optional>
+
+#include "common.hpp"
+#include "velogrow/surface/check.hpp"
+#include "velogrow/surface/from_mesh.hpp"
+#include "velogrow/surface/primitives.hpp"
+#include "velogrow/surface/surface.hpp"
+
+namespace py = pybind11;
+
+namespace velogrow::py_bind {
+
+namespace {
+
+Params params_or_default(const std::optional<Params> &p) {
+  Params out = p.value_or(Params{});
+  out.validate();
+  return out;
+}
+
+template <class Elem>
+void copy_rows(Array<Elem> &dst, const py::array_t<float, py::array::c_style> &src) {
+  std::memcpy(dst.data(), src.data(), sizeof(float) * static_cast<std::size_t>(src.size()));
+}
+
+py::array edges_array(const Surface &s) {
+  const auto edges = s.edge_list();
+  py::array_t<int32_t> out({static_cast<py::ssize_t>(edges.size()), py::ssize_t{2}});
+  if (!edges.empty())
+    std::memcpy(out.mutable_data(), edges.data(), edges.size() * sizeof(edges[0]));
+  return out;
+}
+
+py::array triangles_array(const Surface &s) {
+  const auto tris = s.triangle_list();
+  py::array_t<int32_t> out({static_cast<py::ssize_t>(tris.size()), py::ssize_t{3}});
+  if (!tris.empty())
+    std::memcpy(out.mutable_data(), tris.data(), tris.size() * sizeof(tris[0]));
+  return out;
+}
+
+Surface surface_from_mesh(const py::handle &vertices, const py::handle &faces,
+                          const std::optional<Params> &params) {
+  auto v = float_rows(vertices, "vertices", -1, 3);
+  std::vector<glm::vec3> verts(static_cast<std::size_t>(v.shape(0)));
+  if (!verts.empty())
+    std::memcpy(verts.data(), v.data(), sizeof(float) * static_cast<std::size_t>(v.size()));
+  std::vector<int32_t> loops, sizes;
+  py::array fa = py::array::ensure(faces);
+  if (fa && fa.ndim() == 2 && fa.dtype().kind() != 'O') {
+    // Equal-sized polygons: (F, k) array.
+    auto f = int_rows(fa, "faces", fa.shape(1));
+    loops.assign(f.data(), f.data() + f.size());
+    sizes.assign(static_cast<std::size_t>(f.shape(0)), static_cast<int32_t>(f.shape(1)));
+  } else if (py::isinstance<py::sequence>(faces) && !py::isinstance<py::str>(faces)) {
+    // A sequence of polygons of any size (n-gons).
+    for (py::handle poly : faces.cast<py::sequence>()) {
+      auto p = int_rows(poly, "each face", 0);
+      loops.insert(loops.end(), p.data(), p.data() + p.size());
+      sizes.push_back(static_cast<int32_t>(p.size()));
+    }
+  } else {
+    throw InvalidType("faces must be an (F, k) integer array or a sequence of index lists, got " +
+                      py::str(py::type::of(faces)).cast<std::string>());
+  }
+  const Params prm = params_or_default(params);
+  py::gil_scoped_release release;
+  return from_mesh(verts, loops, sizes, prm);
+}
+
+} // namespace
+
+void bind_surface(py::module_ &m) {
+  py::class_<Surface> cls(m, "Surface", R"doc(
+A Volipoc surface: oriented points with velocity, color, uv and named
+channels, linked by volatile edges, evolving by its velocities.
+
+Array properties are read-only zero-copy views of the core's buffers; assign
+a new array to change them (assignment validates and copies). A view taken
+before step() keeps showing the old state safely; read it again after.
+)doc");
+  cls.def_static(
+         "sphere",
+         [](float radius, const std::optional<Params> &params) {
+           return make_sphere(radius, params_or_default(params));
+         },
+         py::arg("radius") = 6.0f, py::arg("params") = py::none(), "A closed sphere at the origin.")
+      .def_static(
+          "disc",
+          [](float radius, const std::optional<Params> &params) {
+            return make_disc(radius, params_or_default(params));
+          },
+          py::arg("radius") = 10.0f, py::arg("params") = py::none(),
+          "An open disc in the z = 0 plane, normals +z, one boundary loop.")
+      .def_static(
+          "plane",
+          [](float size_x, float size_y, const std::optional<Params> &params) {
+            return make_plane(size_x, size_y, params_or_default(params));
+          },
+          py::arg("size_x") = 20.0f, py::arg("size_y") = 20.0f, py::arg("params") = py::none(),
+          "An open rectangle in the z = 0 plane centred at the origin, normals +z.")
+      .def_static("from_mesh", &surface_from_mesh, py::arg("vertices"), py::arg("faces"),
+                  py::arg("params") = py::none(),
+                  R"doc(A surface from a polygon mesh: vertices (V, 3) and faces as an (F, k)
+integer array or a sequence of index lists (n-gons allowed). Duplicate
+vertices are welded, n-gons triangulated, the result resampled to the
+surface density keeping its topology (closed stays closed, boundary loops and
+loose parts are kept).)doc")
+      .def("copy", [](const Surface &s) { return Surface(s); })
+      .def("__copy__", [](const Surface &s) { return Surface(s); })
+      .def("__deepcopy__", [](const Surface &s, py::dict) { return Surface(s); })
+      .def_property_readonly("num_points", &Surface::num_points)
+      .def_property_readonly("num_edges", &Surface::num_edges)
+      .def_property_readonly("time", &Surface::time)
+      .def_property_readonly("steps_done", &Surface::steps_done)
+      .def_property(
+          "params", [](const Surface &s) { return s.params(); },
+          [](Surface &s, const Params &p) { s.set_params(p); })
+      .def_property(
+          "positions",
+          [](const Surface &s) { return view_of<glm::vec3, float>(s.positions(), s.num_points(), 3); },
+          [](Surface &s, const py::handle &a) {
+            copy_rows(s.positions(), float_rows(a, "positions", s.num_points(), 3));
+          },
+          "(N, 3) float32 point positions.")
+      .def_property(
+          "normals",
+          [](const Surface &s) { return view_of<glm::vec3, float>(s.normals(), s.num_points(), 3); },
+          [](Surface &s, const py::handle &a) {
+            auto f = float_rows(a, "normals", s.num_points(), 3);
+            const float *p = f.data();
+            for (int32_t i = 0; i < s.num_points(); ++i) {
+              glm::vec3 n(p[3 * i], p[3 * i + 1], p[3 * i + 2]);
+              const float l = std::sqrt(n.x * n.x + n.y * n.y + n.z * n.z);
+              if (!(l > 1e-12f))
+                throw InvalidInput("normals row " + std::to_string(i) + " has zero length");
+            }
+            copy_rows(s.normals(), f);
+            for (int32_t i = 0; i < s.num_points(); ++i) {
+              auto &n = s.normals()[i];
+              n /= std::sqrt(n.x * n.x + n.y * n.y + n.z * n.z);
+            }
+          },
+          "(N, 3) float32 unit normals (assigned normals are normalized).")
+      .def_property(
+          "velocities",
+          [](const Surface &s) {
+            return view_of<glm::vec3, float>(s.velocities(), s.num_points(), 3);
+          },
+          [](Surface &s, const py::handle &a) {
+            copy_rows(s.velocities(), float_rows(a, "velocities", s.num_points(), 3));
+          },
+          "(N, 3) float32 velocities, units per second.")
+      .def_property(
+          "colors",
+          [](const Surface &s) { return view_of<glm::vec3, float>(s.colors(), s.num_points(), 3); },
+          [](Surface &s, const py::handle &a) {
+            auto f = float_rows(a, "colors", s.num_points(), 3);
+            for (py::ssize_t k = 0; k < f.size(); ++k)
+              if (f.data()[k] < 0.0f || f.data()[k] > 1.0f)
+                throw InvalidInput("colors must be in [0, 1]; row " + std::to_string(k / 3) +
+                                   " has " + std::to_string(f.data()[k]));
+            copy_rows(s.colors(), f);
+          },
+          "(N, 3) float32 RGB colors in [0, 1].")
+      .def_property(
+          "uvs", [](const Surface &s) { return view_of<glm::vec2, float>(s.uvs(), s.num_points(), 2); },
+          [](Surface &s, const py::handle &a) {
+            copy_rows(s.uvs(), float_rows(a, "uvs", s.num_points(), 2));
+          },
+          "(N, 2) float32 texture coordinates.")
+      .def_property_readonly("edges", &edges_array, "(E, 2) int32 volatile edges (a copy), i < j.")
+      .def_property_readonly("triangles", &triangles_array,
+                             "(F, 3) int32 triangles of the edge graph, counter-clockwise seen "
+                             "from outside (a copy).")
+      .def_property_readonly(
+          "valences",
+          [](const Surface &s) {
+            py::array_t<int32_t> out(s.num_points());
+            for (int32_t i = 0; i < s.num_points(); ++i)
+              out.mutable_data()[i] = s.valence(i);
+            return out;
+          },
+          "(N,) int32 number of edges at each point.")
+      .def_property_readonly(
+          "boundary",
+          [](const Surface &s) {
+            py::array_t<bool> out(s.num_points());
+            for (int32_t i = 0; i < s.num_points(); ++i)
+              out.mutable_data()[i] = s.is_boundary(i);
+            return out;
+          },
+          "(N,) bool: the point lies on a boundary loop.")
+      .def(
+          "channel",
+          [](Surface &s, const std::string &name) -> py::array {
+            const auto &f = s.float_channels();
+            if (auto it = f.find(name); it != f.end())
+              return view_of<float, float>(it->second, s.num_points(), 1);
+            const auto &ic = s.int_channels();
+            if (auto it = ic.find(name); it != ic.end())
+              return view_of<int32_t, int32_t>(it->second, s.num_points(), 1);
+            throw InvalidInput("no channel named '" + name + "'; set it first with set_channel");
+          },
+          py::arg("name"), "A read-only (N,) view of a channel (float32 or int32).")
+      .def(
+          "set_channel",
+          [](Surface &s, const std::string &name, const py::handle &values) {
+            py::array a = py::array::ensure(values);
+            if (!a)
+              throw InvalidType("channel values must be an array, got " +
+                                py::str(py::type::of(values)).cast<std::string>());
+            const char kind = a.dtype().kind();
+            if (a.ndim() != 1 || a.shape(0) != s.num_points())
+              throw InvalidInput("channel '" + name + "' must have shape (" +
+                                 std::to_string(s.num_points()) + ",), got " + shape_of(a));
+            if (kind == 'f') {
+              auto f = float_rows(a, "channel values", s.num_points(), 0);
+              auto &ch = s.float_channel(name);
+              std::memcpy(ch.data(), f.data(), sizeof(float) * static_cast<std::size_t>(f.size()));
+            } else if (kind == 'i' || kind == 'u' || kind == 'b') {
+              auto iv = int_rows(kind == 'b' ? a.attr("astype")("int32") : a, "channel values", 0);
+              auto &ch = s.int_channel(name);
+              std::memcpy(ch.data(), iv.data(),
+                          sizeof(int32_t) * static_cast<std::size_t>(iv.size()));
+            } else {
+              throw InvalidType("channel values must be float (float channel) or integer/bool "
+                                "(int channel), got " +
+                                dtype_of(a));
+            }
+          },
+          py::arg("name"), py::arg("values"),
+          "Sets a channel, creating it if missing: float dtypes make a float channel "
+          "(interpolated by resampling), integer/bool dtypes an int32 channel (spawned and fused "
+          "points take the larger value).")
+      .def("remove_channel", &Surface::remove_channel, py::arg("name"))
+      .def_property_readonly(
+          "channels",
+          [](const Surface &s) {
+            py::dict d;
+            for (const auto &[name, ch] : s.float_channels())
+              d[py::str(name)] = "float32";
+            for (const auto &[name, ch] : s.int_channels())
+              d[py::str(name)] = "int32";
+            return d;
+          },
+          "{name: dtype} of the named channels.")
+      .def(
+          "step",
+          [](Surface &s, int n) {
+            py::gil_scoped_release release;
+            return s.step(n);
+          },
+          py::arg("n") = 1,
+          "Advances n steps of dt (integrate with substeps, evolution control, resampling). "
+          "Returns StepStats.")
+      .def(
+          "check", [](const Surface &s) { return check(s); },
+          "Checks every invariant; raises InvariantError naming the first that fails, else "
+          "returns a CheckReport.")
+      .def(
+          "measure", [](const Surface &s) { return measure(s); },
+          "The CheckReport without raising.")
+      .def("__repr__", [](const Surface &s) {
+        return "<velogrow.Surface points=" + std::to_string(s.num_points()) +
+               " edges=" + std::to_string(s.num_edges()) + " time=" + std::to_string(s.time()) +
+               ">";
+      });
+}
+
+} // namespace velogrow::py_bind
