@@ -30,9 +30,9 @@ void bind_io(py::module_ &m) {
         return load_surface(p);
       },
       py::arg("path"), "Loads a surface saved by Surface.save (binary or text)."));
-  cls.attr("to_bytes") = py::cpp_function(
-      [](const Surface &s) { return py::bytes(serialize_binary(s)); }, py::is_method(cls),
-      "The binary file format as bytes.");
+  cls.attr("to_bytes") =
+      py::cpp_function([](const Surface &s) { return py::bytes(serialize_binary(s)); },
+                       py::is_method(cls), "The binary file format as bytes.");
   cls.attr("from_bytes") = py::staticmethod(py::cpp_function(
       [](const py::bytes &b) {
         std::string_view v = b;

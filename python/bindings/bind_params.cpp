@@ -12,14 +12,14 @@ void bind_params(py::module_ &m) {
   py::class_<Params>(m, "Params", "Density and evolution parameters of a surface.")
       .def(py::init([](float r_min, float r_max, float dt, float cell_size, float substep_fraction,
                        float relax, bool face_normals, int threads, float reorder_fraction) {
-             Params p{r_min, r_max, dt, cell_size, substep_fraction, relax, face_normals, threads,
-                      reorder_fraction};
+             Params p{r_min, r_max,        dt,      cell_size,       substep_fraction,
+                      relax, face_normals, threads, reorder_fraction};
              p.validate();
              return p;
            }),
            py::kw_only(), py::arg("r_min") = 0.5f, py::arg("r_max") = 1.0f, py::arg("dt") = 0.1f,
-           py::arg("cell_size") = 0.0f, py::arg("substep_fraction") = 0.6f,
-           py::arg("relax") = 0.2f, py::arg("face_normals") = true, py::arg("threads") = 0,
+           py::arg("cell_size") = 0.0f, py::arg("substep_fraction") = 0.6f, py::arg("relax") = 0.2f,
+           py::arg("face_normals") = true, py::arg("threads") = 0,
            py::arg("reorder_fraction") = 0.1f)
       .def_static(
           "for_spacing",
@@ -55,6 +55,15 @@ void bind_params(py::module_ &m) {
       .def_readonly("fused", &StepStats::fused)
       .def_readonly("flipped", &StepStats::flipped)
       .def_readonly("held", &StepStats::held)
+      .def_property_readonly("held_by",
+                             [](const StepStats &s) {
+                               py::dict d;
+                               d["fold"] = s.held_by[0];
+                               d["reach"] = s.held_by[1];
+                               d["linked"] = s.held_by[2];
+                               d["linked_held"] = s.held_by[3];
+                               return d;
+                             })
       .def_readonly("refused_fuses", &StepStats::refused_fuses)
       .def_readonly("deferred_splits", &StepStats::deferred_splits)
       .def_readonly("reorders", &StepStats::reorders)
@@ -85,14 +94,16 @@ void bind_params(py::module_ &m) {
              d["ms_total"] = s.ms_total;
              return d;
            })
-      .def("__getitem__", [](const StepStats &s, const std::string &k) {
-        return py::cast(s).attr("as_dict")()[py::str(k)];
-      })
+      .def("__getitem__",
+           [](const StepStats &s, const std::string &k) {
+             return py::cast(s).attr("as_dict")()[py::str(k)];
+           })
       .def("__repr__", [](const StepStats &s) {
-        return "StepStats(steps=" + std::to_string(s.steps) + ", substeps=" +
-               std::to_string(s.substeps) + ", spawned=" + std::to_string(s.spawned) +
-               ", fused=" + std::to_string(s.fused) + ", held=" + std::to_string(s.held) +
-               ", ms_total=" + std::to_string(s.ms_total) + ")";
+        return "StepStats(steps=" + std::to_string(s.steps) +
+               ", substeps=" + std::to_string(s.substeps) +
+               ", spawned=" + std::to_string(s.spawned) + ", fused=" + std::to_string(s.fused) +
+               ", held=" + std::to_string(s.held) + ", ms_total=" + std::to_string(s.ms_total) +
+               ")";
       });
 
   py::class_<CheckReport>(m, "CheckReport", "Measured invariants of a surface (Surface.check).")
@@ -111,11 +122,12 @@ void bind_params(py::module_ &m) {
       .def_readonly("ok", &CheckReport::ok)
       .def_readonly("problem", &CheckReport::problem)
       .def("__repr__", [](const CheckReport &r) {
-        return "CheckReport(points=" + std::to_string(r.num_points) + ", edges=" +
-               std::to_string(r.num_edges) + ", edge=[" + std::to_string(r.min_edge) + ", " +
-               std::to_string(r.max_edge) + "], short=" + std::to_string(r.short_edges) +
-               ", valence max=" + std::to_string(r.max_valence) + " mean=" +
-               std::to_string(r.mean_valence) + ", components=" + std::to_string(r.components) +
+        return "CheckReport(points=" + std::to_string(r.num_points) +
+               ", edges=" + std::to_string(r.num_edges) + ", edge=[" + std::to_string(r.min_edge) +
+               ", " + std::to_string(r.max_edge) + "], short=" + std::to_string(r.short_edges) +
+               ", valence max=" + std::to_string(r.max_valence) +
+               " mean=" + std::to_string(r.mean_valence) +
+               ", components=" + std::to_string(r.components) +
                (r.ok ? ", ok)" : ", FAILED: " + r.problem + ")");
       });
 }

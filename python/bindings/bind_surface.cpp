@@ -123,14 +123,18 @@ loose parts are kept).)doc")
           [](Surface &s, const Params &p) { s.set_params(p); })
       .def_property(
           "positions",
-          [](const Surface &s) { return view_of<glm::vec3, float>(s.positions(), s.num_points(), 3); },
+          [](const Surface &s) {
+            return view_of<glm::vec3, float>(s.positions(), s.num_points(), 3);
+          },
           [](Surface &s, const py::handle &a) {
             copy_rows(s.positions(), float_rows(a, "positions", s.num_points(), 3));
           },
           "(N, 3) float32 point positions.")
       .def_property(
           "normals",
-          [](const Surface &s) { return view_of<glm::vec3, float>(s.normals(), s.num_points(), 3); },
+          [](const Surface &s) {
+            return view_of<glm::vec3, float>(s.normals(), s.num_points(), 3);
+          },
           [](Surface &s, const py::handle &a) {
             auto f = float_rows(a, "normals", s.num_points(), 3);
             const float *p = f.data();
@@ -169,7 +173,8 @@ loose parts are kept).)doc")
           },
           "(N, 3) float32 RGB colors in [0, 1].")
       .def_property(
-          "uvs", [](const Surface &s) { return view_of<glm::vec2, float>(s.uvs(), s.num_points(), 2); },
+          "uvs",
+          [](const Surface &s) { return view_of<glm::vec2, float>(s.uvs(), s.num_points(), 2); },
           [](Surface &s, const py::handle &a) {
             copy_rows(s.uvs(), float_rows(a, "uvs", s.num_points(), 2));
           },

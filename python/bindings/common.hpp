@@ -26,7 +26,9 @@ inline std::string shape_of(const py::array &a) {
   return s.str();
 }
 
-inline std::string dtype_of(const py::array &a) { return py::str(a.dtype()).cast<std::string>(); }
+inline std::string dtype_of(const py::array &a) {
+  return py::str(a.dtype()).cast<std::string>();
+}
 
 /// A read-only numpy view of `n` rows of `cols` scalars, sharing the core
 /// block (kept alive by the view, so it stays valid after the surface grows).
@@ -52,18 +54,19 @@ py::array view_of(const Array<Elem> &arr, std::size_t n, py::ssize_t cols) {
 /// InvalidType for non-numeric dtypes, InvalidInput for a wrong shape or
 /// non-finite values; messages name the shape or index received.
 inline py::array_t<float, py::array::c_style> float_rows(const py::handle &obj, const char *what,
-                                                          py::ssize_t rows, py::ssize_t cols) {
+                                                         py::ssize_t rows, py::ssize_t cols) {
   py::array a = py::array::ensure(obj);
   if (!a)
-    throw InvalidType(std::string(what) + " must be a numpy array (or array-like) of numbers, got " +
+    throw InvalidType(std::string(what) +
+                      " must be a numpy array (or array-like) of numbers, got " +
                       py::str(py::type::of(obj)).cast<std::string>());
   const char kind = a.dtype().kind();
   if (kind != 'f' && kind != 'i' && kind != 'u')
-    throw InvalidType(std::string(what) + " must have a real numeric dtype (float32 preferred), got " +
-                      dtype_of(a));
-  const bool shape_ok = cols == 0 ? (a.ndim() == 1 && (rows < 0 || a.shape(0) == rows))
-                                  : (a.ndim() == 2 && a.shape(1) == cols &&
-                                     (rows < 0 || a.shape(0) == rows));
+    throw InvalidType(std::string(what) +
+                      " must have a real numeric dtype (float32 preferred), got " + dtype_of(a));
+  const bool shape_ok =
+      cols == 0 ? (a.ndim() == 1 && (rows < 0 || a.shape(0) == rows))
+                : (a.ndim() == 2 && a.shape(1) == cols && (rows < 0 || a.shape(0) == rows));
   if (!shape_ok) {
     std::ostringstream s;
     s << what << " must have shape (";
@@ -86,8 +89,7 @@ inline py::array_t<float, py::array::c_style> float_rows(const py::handle &obj, 
   for (py::ssize_t k = 0; k < total; ++k)
     if (!std::isfinite(p[k])) {
       std::ostringstream s;
-      s << what << " contains a non-finite value (" << p[k] << ") at row "
-        << (cols ? k / cols : k);
+      s << what << " contains a non-finite value (" << p[k] << ") at row " << (cols ? k / cols : k);
       throw InvalidInput(s.str());
     }
   return f;
@@ -95,7 +97,7 @@ inline py::array_t<float, py::array::c_style> float_rows(const py::handle &obj, 
 
 /// As float_rows, for integer index arrays (int32 result).
 inline py::array_t<int32_t, py::array::c_style> int_rows(const py::handle &obj, const char *what,
-                                                          py::ssize_t cols) {
+                                                         py::ssize_t cols) {
   py::array a = py::array::ensure(obj);
   if (!a)
     throw InvalidType(std::string(what) + " must be an integer array, got " +

@@ -66,15 +66,18 @@ std::string read_file(const std::string &path) {
 
 void write_file_atomically(const std::string &path, const std::string &data) {
   const std::string tmp = path + ".tmp";
+  bool created = false; // only remove a temporary file this call made
   auto fail = [&](const std::string &what, const std::string &why) {
     std::error_code ignored;
-    std::filesystem::remove(tmp, ignored);
+    if (created)
+      std::filesystem::remove(tmp, ignored);
     throw IoError("cannot write surface file '" + path + "': " + what + ": " + why);
   };
   errno = 0;
   std::FILE *f = std::fopen(tmp.c_str(), "wb");
   if (!f)
     fail("cannot create '" + tmp + "'", reason(errno));
+  created = true;
   bool ok = std::fwrite(data.data(), 1, data.size(), f) == data.size() && std::fflush(f) == 0;
   int err = errno;
 #if defined(__unix__) || defined(__APPLE__)

@@ -41,12 +41,15 @@ int64_t controlled_move(Surface &s, std::span<const glm::vec3> disp, const glm::
       for (int32_t x : r)
         mark[static_cast<std::size_t>(x)] = stamp;
       const glm::vec3 ni = N[i];
+      int why = 0; // 1 fold, 2 reach, 3 linked floor
       auto allowed = [&](const glm::vec3 &q) {
         // Fold guard: none of i's triangles may turn over.
         for (int k = 0; k < faces; ++k) {
           const glm::vec3 a = P[r[k]], c = P[r[(k + 1) % v]];
-          if (glm::dot(glm::cross(a - p, c - p), glm::cross(a - q, c - q)) <= 0.0f)
+          if (glm::dot(glm::cross(a - p, c - p), glm::cross(a - q, c - q)) <= 0.0f) {
+            why = 1;
             return false;
+          }
         }
         return grid.for_each_near(q, reach + max_move, [&](int32_t o, const glm::vec3 &po) {
           if (o == i)
@@ -66,13 +69,18 @@ int64_t controlled_move(Surface &s, std::span<const glm::vec3> disp, const glm::
                 local = true; // 2-ring, same side
                 break;
               }
-          if (!local)
+          if (!local) {
+            why = 2;
             return false; // another part of the surface: stay out of reach
+          }
           // Locally connected points move together; judge them where both
           // are going, and let them come as close as `floor` (resampling
           // fuses them below r_min). Judging them also where the other is
           // now holds points needlessly while a surface inflates.
-          return next2 >= floor2 || next2 >= old2;
+          if (next2 >= floor2 || next2 >= old2)
+            return true;
+          why = 3;
+          return false;
         });
       };
       // Relaxation is optional: if the full move is refused, try the
@@ -90,7 +98,7 @@ int64_t controlled_move(Surface &s, std::span<const glm::vec3> disp, const glm::
       if (ok)
         next[static_cast<std::size_t>(i)] = dest;
       else {
-        held[static_cast<std::size_t>(i)] = 1;
+        held[static_cast<std::size_t>(i)] = static_cast<uint8_t>(why);
         ++held_count[static_cast<std::size_t>(w)];
       }
     }
@@ -113,7 +121,7 @@ int64_t controlled_move(Surface &s, std::span<const glm::vec3> disp, const glm::
         const glm::vec3 a = P[o] - q, b = P[o] - P[i];
         const float now2 = glm::dot(a, a);
         if (now2 < floor2 && now2 < glm::dot(b, b)) {
-          held[static_cast<std::size_t>(i)] = 1;
+          held[static_cast<std::size_t>(i)] = 4;
           next[static_cast<std::size_t>(i)] = P[i];
           ++total;
           changed = true;

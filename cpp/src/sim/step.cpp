@@ -19,6 +19,7 @@ using Clock = std::chrono::steady_clock;
 // Linked points stop approaching at this fraction of r_min (see
 // evolution_control.hpp); above check.hpp's floor for short edges.
 constexpr float kLinkedFloor = 0.8f;
+constexpr float kReachFraction = 0.75f;
 
 double ms_since(Clock::time_point t) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
@@ -83,7 +84,11 @@ StepStats StepWorkspace::advance(Surface &s) {
                        std::to_string(kMaxSubsteps) + "); lower the velocities or dt");
   const int nsub = std::max(1, static_cast<int>(need));
   const float h = prm.dt / static_cast<float>(nsub);
-  const float reach = prm.r_max;
+  // Reach of evolution control. r_max itself catches 3-ring points of a
+  // finely sampled patch (three edges near r_min can span less than r_max)
+  // and holds them for nothing; a shorter reach stays clear of them and still
+  // keeps unrelated parts of the surface apart.
+  const float reach = kReachFraction * prm.r_max;
   const float cell = prm.effective_cell_size();
 
   for (int sub = 0; sub < nsub; ++sub) {
@@ -128,6 +133,9 @@ StepStats StepWorkspace::advance(Surface &s) {
     const float max_move_sub = static_cast<float>(max_speed) * h + relax * prm.r_max;
     st.held += controlled_move(s, disp_, vel_disp_.data(), grid_, reach, kLinkedFloor * prm.r_min,
                                max_move_sub, workers, scratch_, held_);
+    for (uint8_t why : held_)
+      if (why)
+        ++st.held_by[why - 1];
     st.ms_move += ms_since(t);
 
     t = Clock::now();

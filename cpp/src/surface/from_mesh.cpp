@@ -18,7 +18,7 @@
 #include "velogrow/core/errors.hpp"
 #include "velogrow/sim/resample.hpp"
 #include "velogrow/surface/check.hpp" // DEBUG
-#include <cstdio> // DEBUG
+#include <cstdio>                     // DEBUG
 
 namespace velogrow {
 
@@ -470,11 +470,11 @@ std::vector<Part> orient(Soup &soup, std::vector<int32_t> &part_of) {
       " (with r_min <= " + fmt(fit_edge) + ") or scale the mesh up");
 }
 
-/// Edge length at which a part of this area fits comfortably: an octahedron
-/// (closed) or a few triangles (open).
+/// r_min at which a part of this area fits comfortably: about seven points
+/// at the middle of the spacing when r_max = 2 r_min.
 double fitting_edge(const Part &p) {
-  return p.closed ? 0.8 * std::sqrt(p.area / (2.0 * kSqrt3))
-                  : 0.8 * std::sqrt(p.area / (2.0 * kSqrt3 / 4.0));
+  return p.closed ? 0.5 * std::sqrt(p.area / (2.0 * kSqrt3))
+                  : 0.5 * std::sqrt(p.area / (kSqrt3 / 2.0));
 }
 
 // --- remeshing -------------------------------------------------------------------
@@ -540,17 +540,12 @@ private:
         break;
       std::sort(work.begin(), work.end(), [](auto &x, auto &y) { return x.first > y.first; });
       for (auto &[l, e] : work) {
-        // Cut off one k-th so that repeated splits end with k equal pieces
-        // near the middle of [r_min, r_max] (halving would leave pieces of
-        // l / 2^j, e.g. 2.5 -> 0.625, hugging r_min).
-        const int mode = getenv("VG_K") ? atoi(getenv("VG_K")) : 0;
-        const bool bnd = m_.is_boundary(e);
-        const double k = (mode == 0 || (mode == 2 && !bnd)) ? 2.0 : std::max({2.0, std::round(l / (0.5 * (rmin_ + rmax_))),
-                                   std::ceil(l / rmax_)});
+        // Midpoint splits, longest edge first, keep the triangles' shapes
+        // (cutting off one k-th to get equal pieces makes slivers).
         const HH h = m_.halfedge_handle(e, 0);
         const OmPoint a = m_.point(m_.from_vertex_handle(h));
         const OmPoint b = m_.point(m_.to_vertex_handle(h));
-        m_.split(e, a + (b - a) / k);
+        m_.split(e, 0.5 * (a + b));
         ++done;
       }
     }
@@ -733,22 +728,22 @@ private:
       if (crease)
         continue;
       centroid /= static_cast<double>(normals.size());
-      const double lap_w = getenv("VG_LAP") ? atof(getenv("VG_LAP")) : 0.5;
-      const double spr_w = getenv("VG_SPR") ? atof(getenv("VG_SPR")) : 0.0;
-      OmPoint d = lap_w * (centroid - p);
-      const double spread = 1.05 * rmin_;
-      const double L = 0.5 * (rmin_ + rmax_);
-      int nn = 0;
-      OmPoint spring(0.0, 0.0, 0.0);
+      // A little uniform Laplacian (regular shapes) plus springs towards the
+      // middle of [r_min, r_max] (the Laplacian alone pulls the points next
+      // to a boundary onto it), plus a push away from neighbours closer than
+      // r_min.
+      const double target = 0.5 * (rmin_ + rmax_), spread = 1.05 * rmin_;
+      OmPoint d = 0.1 * (centroid - p), spring(0.0, 0.0, 0.0);
       for (VH w : m_.vv_range(v)) {
         const OmPoint e = m_.point(w) - p;
         const double l = e.norm();
-        ++nn;
-        if (l > 0.0) spring += ((l - L) / l) * e;
-        if (l < spread && l > 0.0)
+        if (l <= 0.0)
+          continue;
+        spring += ((l - target) / l) * e;
+        if (l < spread)
           d += (0.5 * (l - spread) / l) * e;
       }
-      d += spr_w * spring / static_cast<double>(nn);
+      d += spring / static_cast<double>(normals.size());
       d -= OpenMesh::dot(d, normal) * normal;
       const OmPoint np = p + d;
       bool ok = true;
@@ -848,7 +843,18 @@ Surface from_mesh(std::span<const glm::vec3> vertices, std::span<const int32_t> 
     const float l = glm::length(s.positions()[e[0]] - s.positions()[e[1]]);
     in_range = in_range && l >= params.r_min && l <= params.r_max;
   }
-  if (getenv("VG_DEBUG")) { auto r = measure(s); fprintf(stderr, "DEBUG after remesh: pts %d min %g max %g short %ld long %ld maxval %d\n", r.num_points, r.min_edge, r.max_edge, r.short_edges, r.long_edges, r.max_valence); for (auto e : s.edge_list()) { float l = glm::length(s.positions()[e[0]]-s.positions()[e[1]]); if (l < params.r_min) fprintf(stderr, " rshort %d(v%d,b%d) %d(v%d,b%d) %g  p=(%g,%g)\n", e[0], s.valence(e[0]), s.is_boundary(e[0]), e[1], s.valence(e[1]), s.is_boundary(e[1]), l, s.positions()[e[0]].x, s.positions()[e[0]].y);} }
+  if (getenv("VG_DEBUG")) {
+    auto r = measure(s);
+    fprintf(stderr, "DEBUG after remesh: pts %d min %g max %g short %ld long %ld maxval %d\n",
+            r.num_points, r.min_edge, r.max_edge, r.short_edges, r.long_edges, r.max_valence);
+    for (auto e : s.edge_list()) {
+      float l = glm::length(s.positions()[e[0]] - s.positions()[e[1]]);
+      if (l < params.r_min)
+        fprintf(stderr, " rshort %d(v%d,b%d) %d(v%d,b%d) %g  p=(%g,%g)\n", e[0], s.valence(e[0]),
+                s.is_boundary(e[0]), e[1], s.valence(e[1]), s.is_boundary(e[1]), l,
+                s.positions()[e[0]].x, s.positions()[e[0]].y);
+    }
+  }
   if (!in_range)
     resample_to_density(s, kResampleRounds);
 

@@ -43,7 +43,9 @@ struct EvolutionScratch {
 /// Moves each point by disp[i] unless the rule above holds it; max_move
 /// bounds |disp[i]|. vel_only (may be null) is the displacement without
 /// relaxation, tried when the full one is refused. `grid` must
-/// hold the current positions. Writes held[i] (1 = held). Returns the number
+/// hold the current positions. Writes held[i]: 0 moved, 1 fold guard, 2 out of
+/// reach of another part, 3 linked floor, 4 linked floor against a held
+/// neighbour. Returns the number
 /// of held points.
 int64_t controlled_move(Surface &s, std::span<const glm::vec3> disp, const glm::vec3 *vel_only,
                         const SpatialHash &grid, float reach, float floor, float max_move,

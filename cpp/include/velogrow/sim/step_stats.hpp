@@ -7,10 +7,13 @@ namespace velogrow {
 struct StepStats {
   int64_t steps = 0;
   int64_t substeps = 0;
-  int64_t spawned = 0;         ///< points created by edge splits
-  int64_t fused = 0;           ///< points removed by edge collapses
-  int64_t flipped = 0;         ///< edges flipped to even out valences
-  int64_t held = 0;            ///< point-substeps held by evolution control
+  int64_t spawned = 0; ///< points created by edge splits
+  int64_t fused = 0;   ///< points removed by edge collapses
+  int64_t flipped = 0; ///< edges flipped to even out valences
+  int64_t held = 0;    ///< point-substeps held by evolution control
+  /// held, by reason: fold guard, reach of another part, linked floor,
+  /// linked floor against a held neighbour.
+  int64_t held_by[4] = {0, 0, 0, 0};
   int64_t refused_fuses = 0;   ///< short edges whose collapse a guard refused
   int64_t deferred_splits = 0; ///< long edges left for a later pass (valence cap)
   int64_t reorders = 0;        ///< Morton re-sorts of the point arrays

@@ -1,0 +1,355 @@
+"""Saving and loading: binary and text files, bytes, and every failure mode."""
+
+import os
+import pathlib
+
+import numpy as np
+import pytest
+
+import velogrow as vg
+from _helpers import bits
+
+FLOAT_ATTRS = ["positions", "normals", "velocities", "colors", "uvs"]
+PARAM_FIELDS = [
+    "r_min",
+    "r_max",
+    "dt",
+    "cell_size",
+    "substep_fraction",
+    "relax",
+    "face_normals",
+    "threads",
+    "reorder_fraction",
+]
+
+
+def make_state():
+    """A grown surface with non-trivial attributes, channels and params."""
+    prm = vg.Params(
+        r_min=0.4,
+        r_max=0.8,
+        dt=0.05,
+        cell_size=0.9,
+        substep_fraction=0.5,
+        relax=0.3,
+        face_normals=True,
+        threads=1,
+        reorder_fraction=0.2,
+    )
+    s = vg.Surface.sphere(2.5, prm)
+    rng = np.random.default_rng(42)
+    s.velocities = s.normals * (0.6 + 0.3 * np.sin(3 * s.positions[:, 2:3]))
+    s.colors = rng.uniform(0, 1, size=(s.num_points, 3))
+    s.uvs = rng.normal(size=(s.num_points, 2)) * 1e-3 + np.pi  # awkward decimals
+    s.set_channel("x", s.positions[:, 0].copy())
+    s.set_channel("tiny", np.full(s.num_points, 1e-38, np.float32))
+    s.set_channel("top", s.positions[:, 2] > 0)
+    s.set_channel("id", np.arange(s.num_points, dtype=np.int32) - 7)
+    s.set_channel("name with spaces%/ü", np.ones(s.num_points, np.float32) / 3)
+    s.step(9)
+    s.check()
+    return s
+
+
+@pytest.fixture(scope="module")
+def state():
+    return make_state()
+
+
+def assert_same_state(a, b):
+    assert a.num_points == b.num_points
+    for name in FLOAT_ATTRS:
+        np.testing.assert_array_equal(bits(getattr(a, name)), bits(getattr(b, name)), err_msg=name)
+    np.testing.assert_array_equal(a.edges, b.edges)
+    np.testing.assert_array_equal(a.triangles, b.triangles)
+    np.testing.assert_array_equal(a.valences, b.valences)
+    np.testing.assert_array_equal(a.boundary, b.boundary)
+    assert a.channels == b.channels
+    for name in a.channels:
+        np.testing.assert_array_equal(bits(a.channel(name)), bits(b.channel(name)), err_msg=name)
+    assert a.time == b.time  # bit-exact double
+    assert a.steps_done == b.steps_done
+    for f in PARAM_FIELDS:
+        assert getattr(a.params, f) == getattr(b.params, f), f
+
+
+@pytest.mark.parametrize("suffix", [".vgs", ".bin", ".vgt", ".txt", ".VGT"])
+def test_save_load_round_trip_bit_exact(tmp_path, state, suffix):
+    path = tmp_path / ("surface" + suffix)
+    state.save(path)
+    assert path.exists()
+    assert not (tmp_path / ("surface" + suffix + ".tmp")).exists()
+    head = path.read_bytes()[:30]
+    if suffix.lower() in (".vgt", ".txt"):
+        assert head.startswith(b"velogrow-surface-text 1")
+    else:
+        assert head.startswith(b"VELOGROW")
+    loaded = vg.Surface.load(path)
+    assert_same_state(state, loaded)
+    loaded.check()
+
+
+def test_loaded_surface_continues_identically(tmp_path, state):
+    a = state.copy()
+    state.save(tmp_path / "a.vgs")
+    state.save(tmp_path / "a.vgt")
+    b = vg.Surface.load(tmp_path / "a.vgs")
+    c = vg.Surface.load(tmp_path / "a.vgt")
+    for s in (a, b, c):
+        s.step(6)
+    assert_same_state(a, b)
+    assert_same_state(a, c)
+
+
+def test_text_and_binary_agree(tmp_path, state):
+    state.save(tmp_path / "s.vgt")
+    text = (tmp_path / "s.vgt").read_text()
+    assert "r_min = 0.4" in text
+    assert "num_points = %d" % state.num_points in text
+    assert "channel float x" in text or "channel float" in text
+    b = vg.Surface.load(tmp_path / "s.vgt").to_bytes()
+    assert b == state.to_bytes()
+
+
+def test_format_recognised_by_content_not_extension(tmp_path, state):
+    (tmp_path / "bin.vgt").write_bytes(state.to_bytes())
+    assert_same_state(state, vg.Surface.load(tmp_path / "bin.vgt"))
+    state.save(tmp_path / "t.txt")
+    os.rename(tmp_path / "t.txt", tmp_path / "t.vgs")
+    assert_same_state(state, vg.Surface.load(tmp_path / "t.vgs"))
+
+
+def test_to_bytes_from_bytes(state):
+    data = state.to_bytes()
+    assert isinstance(data, bytes)
+    assert data[:8] == b"VELOGROW"
+    again = vg.Surface.from_bytes(data)
+    assert_same_state(state, again)
+    assert again.to_bytes() == data
+    assert state.to_bytes() == data  # deterministic
+
+
+def test_to_bytes_equals_saved_file(tmp_path, state):
+    state.save(tmp_path / "s.vgs")
+    assert (tmp_path / "s.vgs").read_bytes() == state.to_bytes()
+
+
+def test_open_surfaces_and_fresh_primitives_round_trip(tmp_path):
+    for s in (vg.Surface.disc(3.0), vg.Surface.plane(4.0, 3.0), vg.Surface.sphere(2.0)):
+        assert_same_state(s, vg.Surface.from_bytes(s.to_bytes()))
+        s.save(tmp_path / "p.vgt")
+        assert_same_state(s, vg.Surface.load(tmp_path / "p.vgt"))
+
+
+def test_accepts_pathlib_and_str(tmp_path, state):
+    p = tmp_path / "x.vgs"
+    assert isinstance(p, pathlib.PurePath)
+    state.save(p)
+    a = vg.Surface.load(str(p))
+    state.save(str(tmp_path / "y.vgs"))
+    b = vg.Surface.load(tmp_path / "y.vgs")
+    assert_same_state(a, b)
+
+
+def test_path_of_wrong_type_rejected(state):
+    with pytest.raises(TypeError):
+        state.save(12345)
+    with pytest.raises(TypeError):
+        vg.Surface.load(None)
+
+
+# --- failures ------------------------------------------------------------------------
+
+
+def test_truncated_binary_is_format_error(tmp_path, state):
+    data = state.to_bytes()
+    cuts = sorted(set([0, 1, 7, 8, 12, 16, 40, 48, 60, 84, 85, 200, len(data) // 2, len(data) - 9, len(data) - 1]))
+    for n in cuts:
+        with pytest.raises(vg.FileFormatError):
+            vg.Surface.from_bytes(data[:n])
+        (tmp_path / "t.vgs").write_bytes(data[:n])
+        with pytest.raises(vg.FileFormatError) as ei:
+            vg.Surface.load(tmp_path / "t.vgs")
+        assert isinstance(ei.value, ValueError)
+        if n > 0:
+            assert "t.vgs" in str(ei.value)
+
+
+def test_trailing_garbage_is_format_error(state):
+    with pytest.raises(vg.FileFormatError):
+        vg.Surface.from_bytes(state.to_bytes() + b"\0")
+
+
+def test_random_binary_corruption_is_format_error(state):
+    data = bytearray(state.to_bytes())
+    rng = np.random.default_rng(7)
+    for trial in range(300):
+        bad = bytearray(data)
+        k = int(rng.integers(1, 4))
+        for pos in rng.integers(0, len(bad), size=k):
+            bad[pos] ^= int(rng.integers(1, 256))
+        # the checksum protects every byte: a change is always detected
+        with pytest.raises(vg.FileFormatError):
+            vg.Surface.from_bytes(bytes(bad))
+
+
+def test_random_binary_garbage_is_format_error():
+    rng = np.random.default_rng(3)
+    for n in (0, 5, 8, 100, 5000):
+        blob = rng.integers(0, 256, size=n, dtype=np.uint8).tobytes()
+        with pytest.raises(vg.FileFormatError):
+            vg.Surface.from_bytes(blob)
+        with pytest.raises(vg.FileFormatError):
+            vg.Surface.from_bytes(b"VELOGROW" + blob)
+
+
+def test_truncated_text_is_format_error(tmp_path, state):
+    state.save(tmp_path / "s.vgt")
+    text = (tmp_path / "s.vgt").read_bytes()
+    lines = text.splitlines(keepends=True)
+    for keep in (1, 3, 10, 16, 17, len(lines) // 2, len(lines) - 1):
+        (tmp_path / "t.vgt").write_bytes(b"".join(lines[:keep]))
+        with pytest.raises(vg.FileFormatError):
+            vg.Surface.load(tmp_path / "t.vgt")
+    for n in (len(text) // 3, len(text) - 10):
+        (tmp_path / "t.vgt").write_bytes(text[:n])
+        with pytest.raises(vg.FileFormatError):
+            vg.Surface.load(tmp_path / "t.vgt")
+
+
+def test_random_text_corruption_never_crashes(tmp_path):
+    s = vg.Surface.sphere(1.5)
+    s.set_channel("c", np.zeros(s.num_points, np.int32))
+    s.save(tmp_path / "s.vgt")
+    text = (tmp_path / "s.vgt").read_bytes()
+    rng = np.random.default_rng(11)
+    alphabet = b"0123456789-+.eE naxyz#\n%"
+    failures = 0
+    for trial in range(150):
+        bad = bytearray(text)
+        for pos in rng.integers(0, len(bad), size=int(rng.integers(1, 4))):
+            bad[pos] = alphabet[int(rng.integers(0, len(alphabet)))]
+        (tmp_path / "c.vgt").write_bytes(bytes(bad))
+        try:
+            loaded = vg.Surface.load(tmp_path / "c.vgt")
+        except vg.FileFormatError:
+            failures += 1
+            continue
+        # a file that loads is one the simulation can work on
+        loaded.measure()
+        loaded.to_bytes()
+        loaded.step(1)
+    assert failures > 0
+
+
+def test_text_semantic_corruption_detected(tmp_path):
+    s = vg.Surface.sphere(1.5)
+    s.save(tmp_path / "s.vgt")
+    text = (tmp_path / "s.vgt").read_text()
+    cases = [
+        text.replace("num_points = %d" % s.num_points, "num_points = %d" % (s.num_points + 1)),
+        text.replace("r_min = 0.5", "r_min = 5"),
+        text.replace("r_min = 0.5", "r_min = nan"),
+        text.replace("velogrow-surface-text 1", "velogrow-surface-text 99"),
+        text.replace("\nend", "\nend\ngarbage"),
+        text.replace("r_min = 0.5\n", ""),
+        text.replace("r_min = 0.5\n", "r_min = 0.5\nr_min = 0.5\n"),
+    ]
+    for c in cases:
+        assert c != text
+        (tmp_path / "c.vgt").write_text(c)
+        with pytest.raises(vg.FileFormatError):
+            vg.Surface.load(tmp_path / "c.vgt")
+
+
+def test_not_a_surface_file(tmp_path):
+    (tmp_path / "x.vgs").write_text("hello world\n")
+    with pytest.raises(vg.FileFormatError):
+        vg.Surface.load(tmp_path / "x.vgs")
+    (tmp_path / "empty.vgt").write_bytes(b"")
+    with pytest.raises(vg.FileFormatError):
+        vg.Surface.load(tmp_path / "empty.vgt")
+
+
+def test_missing_file_is_file_io_error(tmp_path):
+    p = tmp_path / "does-not-exist.vgs"
+    with pytest.raises(vg.FileIOError) as ei:
+        vg.Surface.load(p)
+    assert isinstance(ei.value, OSError)
+    assert isinstance(ei.value, vg.VelogrowError)
+    assert "does-not-exist.vgs" in str(ei.value)
+    with pytest.raises(OSError):
+        vg.Surface.load(str(p))
+
+
+def test_loading_a_directory_is_file_io_error(tmp_path):
+    with pytest.raises(vg.FileIOError):
+        vg.Surface.load(tmp_path)
+
+
+def test_save_to_missing_directory_is_file_io_error(tmp_path, state):
+    p = tmp_path / "no" / "such" / "dir" / "s.vgs"
+    with pytest.raises(vg.FileIOError) as ei:
+        state.save(p)
+    assert isinstance(ei.value, OSError)
+    assert "s.vgs" in str(ei.value)
+    assert not p.parent.exists()
+
+
+def test_failed_save_keeps_previous_file(tmp_path, state):
+    p = tmp_path / "keep.vgs"
+    old = vg.Surface.sphere(2.0)
+    old.save(p)
+    before = p.read_bytes()
+    # block the temporary file the save writes to: the save must fail
+    (tmp_path / "keep.vgs.tmp").mkdir()
+    with pytest.raises(vg.FileIOError):
+        state.save(p)
+    assert p.read_bytes() == before
+    assert_same_state(old, vg.Surface.load(p))
+    # once unblocked, a save replaces the file
+    if (tmp_path / "keep.vgs.tmp").exists():
+        (tmp_path / "keep.vgs.tmp").rmdir()
+    state.save(p)
+    assert_same_state(state, vg.Surface.load(p))
+
+
+def test_failed_save_does_not_delete_what_it_did_not_create(tmp_path, state):
+    # the save could not create its temporary file because a directory of that
+    # name exists; cleaning up after the failure must not remove that directory
+    p = tmp_path / "s.vgs"
+    blocker = tmp_path / "s.vgs.tmp"
+    blocker.mkdir()
+    with pytest.raises(vg.FileIOError):
+        state.save(p)
+    assert blocker.is_dir()
+    assert not p.exists()
+
+
+def test_failed_text_save_keeps_previous_file(tmp_path, state):
+    p = tmp_path / "keep.vgt"
+    vg.Surface.disc(2.0).save(p)
+    before = p.read_bytes()
+    blocker = tmp_path / "keep.vgt.tmp"
+    blocker.mkdir()
+    (blocker / "inner").write_text("x")  # non-empty: cannot be removed by the save
+    with pytest.raises(vg.FileIOError):
+        state.save(p)
+    assert p.read_bytes() == before
+    assert (blocker / "inner").read_text() == "x"
+
+
+def test_save_over_existing_file_replaces_it(tmp_path, state):
+    p = tmp_path / "s.vgs"
+    vg.Surface.disc(2.0).save(p)
+    state.save(p)
+    assert_same_state(state, vg.Surface.load(p))
+    assert sorted(os.listdir(tmp_path)) == ["s.vgs"]
+
+
+def test_save_to_directory_path_is_file_io_error(tmp_path, state):
+    d = tmp_path / "adir.vgs"
+    d.mkdir()
+    with pytest.raises(vg.FileIOError):
+        state.save(d)
+    assert d.is_dir()

@@ -1,0 +1,298 @@
+"""Stepping: determinism, statistics, time, evolution control, robustness."""
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import velogrow as vg
+from _helpers import bits, components, edge_lengths, grid_sheet, num_components
+
+
+def grow_run(threads=0, steps=25, seed=0):
+    s = vg.Surface.sphere(3.0, vg.Params(threads=threads))
+    rng = np.random.default_rng(seed)
+    # bumpy inflation: normal speed varying over the surface
+    speed = 1.0 + 0.5 * np.sin(2.0 * s.positions[:, 0]) + 0.2 * rng.uniform(size=s.num_points)
+    s.velocities = s.normals * speed[:, None]
+    s.set_channel("x", s.positions[:, 0].copy())
+    stats = [s.step(1) for _ in range(steps)]
+    return s, stats
+
+
+def assert_identical(a, b):
+    assert a.num_points == b.num_points
+    np.testing.assert_array_equal(bits(a.positions), bits(b.positions))
+    np.testing.assert_array_equal(bits(a.normals), bits(b.normals))
+    np.testing.assert_array_equal(bits(a.velocities), bits(b.velocities))
+    np.testing.assert_array_equal(a.edges, b.edges)
+    np.testing.assert_array_equal(a.triangles, b.triangles)
+    np.testing.assert_array_equal(bits(a.channel("x")), bits(b.channel("x")))
+    assert a.time == b.time
+
+
+def test_two_identical_runs_are_bit_identical():
+    a, sa = grow_run()
+    b, sb = grow_run()
+    assert a.num_points > 2 * 252  # the run actually resampled
+    assert_identical(a, b)
+    for x, y in zip(sa, sb):
+        assert (x.spawned, x.fused, x.flipped, x.held, x.substeps) == (
+            y.spawned,
+            y.fused,
+            y.flipped,
+            y.held,
+            y.substeps,
+        )
+
+
+def test_thread_count_does_not_change_result():
+    a, _ = grow_run(threads=1)
+    b, _ = grow_run(threads=2)
+    assert_identical(a, b)
+
+
+def test_step_in_one_call_equals_many_calls():
+    a, _ = grow_run(steps=12)
+    b = vg.Surface.sphere(3.0)
+    rng = np.random.default_rng(0)
+    speed = 1.0 + 0.5 * np.sin(2.0 * b.positions[:, 0]) + 0.2 * rng.uniform(size=b.num_points)
+    b.velocities = b.normals * speed[:, None]
+    b.set_channel("x", b.positions[:, 0].copy())
+    st_ = b.step(12)
+    assert st_.steps == 12
+    assert_identical(a, b)
+
+
+def test_copy_then_step_matches_original():
+    a = vg.Surface.sphere(3.0)
+    a.velocities = a.normals
+    a.step(5)
+    b = a.copy()
+    a.step(10)
+    b.step(10)
+    np.testing.assert_array_equal(bits(a.positions), bits(b.positions))
+    np.testing.assert_array_equal(a.edges, b.edges)
+
+
+def test_step_zero_is_noop():
+    s = vg.Surface.sphere(3.0)
+    s.velocities = s.normals * 5.0
+    p0, e0 = np.array(s.positions), s.edges
+    st_ = s.step(0)
+    assert st_.steps == 0 and st_.substeps == 0 and st_.spawned == 0 and st_.fused == 0
+    assert s.time == 0.0 and s.steps_done == 0
+    np.testing.assert_array_equal(s.positions, p0)
+    np.testing.assert_array_equal(s.edges, e0)
+
+
+def test_negative_step_count_rejected():
+    s = vg.Surface.sphere(3.0)
+    with pytest.raises(vg.InvalidInputError):
+        s.step(-1)
+    assert s.time == 0.0
+
+
+def test_stats_under_free_inflation():
+    s = vg.Surface.sphere(3.0)
+    n0 = s.num_points
+    s.velocities = s.normals * 1.0
+    st_ = s.step(20)
+    assert st_.steps == 20
+    assert st_.substeps >= 20
+    assert st_.spawned > 0
+    assert st_.held == 0  # nothing to hold on a freely inflating sphere
+    assert st_.max_speed == pytest.approx(1.0, rel=1e-3)
+    assert st_.ms_total >= 0.0 and st_.ms_move >= 0.0 and st_.ms_resample >= 0.0
+    # point count bookkeeping
+    assert s.num_points == n0 + st_.spawned - st_.fused
+    d = st_.as_dict()
+    assert d["spawned"] == st_.spawned and st_["held"] == 0
+    assert "spawned" in repr(st_)
+
+
+def test_substeps_split_fast_motion():
+    s = vg.Surface.sphere(3.0)
+    s.velocities = s.normals * 10.0  # 1.0 per step; r_min = 0.5, fraction 0.6 -> 4 substeps
+    st_ = s.step(1)
+    assert st_.substeps == 4
+    s.check()
+
+
+def test_shrinking_sphere_fuses():
+    s = vg.Surface.sphere(6.0)
+    n0 = s.num_points
+    s.velocities = -s.normals * 1.0
+    st_ = s.step(20)
+    assert st_.fused > 0
+    assert s.num_points < n0
+    s.check()
+    r = np.linalg.norm(s.positions, axis=1)
+    assert r.mean() == pytest.approx(4.0, rel=0.05)
+
+
+@pytest.mark.xfail(strict=True, raises=vg.InvariantError, reason="KNOWN DEFECT (issue 2, open): fast contraction / rough random velocity fields leave short edges whose fuse the guards refuse; strict so it fails once fixed")
+def test_fast_uniform_contraction_keeps_invariants():
+    # every point moves towards the centre at 1x its distance per second
+    # (10% of the radius per step): resampling must fuse fast enough
+    s = vg.Surface.sphere(4.0)
+    for _ in range(6):
+        s.velocities = -np.asarray(s.positions, dtype=np.float64)
+        s.step(1)
+        s.check()
+    r = np.linalg.norm(s.positions, axis=1)
+    assert r.mean() == pytest.approx(4.0 * 0.9**6, rel=0.05)
+
+
+def test_time_advances_by_n_dt():
+    s = vg.Surface.sphere(3.0, vg.Params(dt=0.05))
+    s.velocities = s.normals * 0.5
+    s.step(7)
+    assert s.time == pytest.approx(7 * 0.05, rel=1e-6)
+    assert s.steps_done == 7
+    s.step(3)
+    assert s.time == pytest.approx(10 * 0.05, rel=1e-6)
+    assert s.steps_done == 10
+    r = np.linalg.norm(s.positions, axis=1)
+    assert r.mean() == pytest.approx(3.0 + 0.5 * 0.5, rel=1e-2)
+
+
+def test_zero_velocity_is_stationary():
+    s = vg.Surface.sphere(3.0)
+    p0 = np.array(s.positions)
+    s.step(5)
+    assert s.num_points == len(p0)
+    # relaxation of an already regular sphere moves points only slightly
+    np.testing.assert_allclose(np.linalg.norm(s.positions, axis=1), 3.0, rtol=1e-2)
+    assert s.time == pytest.approx(0.5)
+
+
+# --- evolution control --------------------------------------------------------------
+
+
+def two_facing_sheets(size=6.0, gap=4.0, n=6):
+    v1, f1 = grid_sheet(n, size, -gap / 2, flip=False)  # normal +z, facing the other
+    v2, f2 = grid_sheet(n, size, +gap / 2, flip=True)  # normal -z
+    v = np.vstack([v1, v2])
+    f = np.vstack([f1, f2 + len(v1)])
+    return vg.Surface.from_mesh(v, f)
+
+
+def test_two_sheets_driven_together_stop_apart_and_never_link():
+    s = two_facing_sheets()
+    rep = s.check()
+    assert rep.components == 2
+    lab = components(s.num_points, s.edges)
+    assert len(np.unique(lab)) == 2
+    low = s.positions[:, 2] < 0
+    # the two components are exactly the two sheets
+    assert len(np.unique(lab[low])) == 1 and len(np.unique(lab[~low])) == 1
+    np.testing.assert_allclose(s.normals[low], np.tile([0, 0, 1], (low.sum(), 1)), atol=1e-5)
+    np.testing.assert_allclose(s.normals[~low], np.tile([0, 0, -1], ((~low).sum(), 1)), atol=1e-5)
+
+    v = np.zeros((s.num_points, 3), np.float32)
+    v[low, 2] = 1.0
+    v[~low, 2] = -1.0
+    s.velocities = v
+    held = 0
+    for _ in range(40):  # 4 s at 1 unit/s: free sheets would pass through each other
+        held += s.step(1).held
+        rep = s.check()
+        assert rep.components == 2
+        lab = components(s.num_points, s.edges)
+        assert len(np.unique(lab)) == 2  # no edge joins the two sheets
+        p = s.positions
+        ids = np.unique(lab)
+        a, b = p[lab == ids[0]], p[lab == ids[1]]
+        d = np.sqrt(((a[:, None, :] - b[None, :, :]) ** 2).sum(-1)).min()
+        assert d > 0.3
+    assert held > 0  # evolution control did the stopping
+    # the sheets did move towards each other before being held
+    za, zb = a[:, 2].mean(), b[:, 2].mean()
+    assert abs(za - zb) < 3.0
+    # still the same sides: the lower sheet stays below the upper one
+    assert (a[:, 2].max() < b[:, 2].min()) or (b[:, 2].max() < a[:, 2].min())
+
+
+def test_sphere_inflating_against_plane_is_held():
+    # a sphere growing against a plane (from_mesh square) stops before touching
+    v, f = grid_sheet(8, 16.0, 4.0, flip=True)
+    sheet = vg.Surface.from_mesh(v, f)
+    sph = vg.Surface.sphere(2.0)
+    # one surface with both parts: build from their triangle meshes
+    verts = np.vstack([sph.positions, sheet.positions]).astype(np.float64)
+    faces = np.vstack([sph.triangles, sheet.triangles + sph.num_points])
+    s = vg.Surface.from_mesh(verts, faces)
+    assert s.check().components == 2
+    lab = components(s.num_points, s.edges)
+    ball = lab == lab[np.argmin(s.positions[:, 2])]
+    vel = np.zeros((s.num_points, 3), np.float32)
+    vel[ball] = s.normals[ball] * 1.0
+    s.velocities = vel
+    for _ in range(4):
+        s.step(5)
+        s.check()
+    lab = components(s.num_points, s.edges)
+    assert len(np.unique(lab)) == 2
+    ball = lab == lab[np.argmin(s.positions[:, 2])]
+    assert s.positions[ball, 2].max() < 4.0 - 0.3
+    # the parts of the ball far from the plane kept inflating
+    assert s.positions[ball, 2].min() < -2.0 - 1.5
+
+
+def test_large_velocities_keep_invariants_and_stay_round():
+    s = vg.Surface.sphere(3.0)
+    s.velocities = s.normals * 50.0
+    for _ in range(3):
+        st_ = s.step(1)
+        assert st_.substeps > 1
+        rep = s.check()
+        assert rep.components == 1 and rep.boundary_points == 0
+        r = np.linalg.norm(s.positions, axis=1)
+        assert r.std() < 0.02 * r.mean()
+    assert r.mean() == pytest.approx(3.0 + 3 * 5.0, rel=0.03)
+    L = edge_lengths(s)
+    assert L.max() <= s.params.r_max * (1 + 1e-4)
+
+
+def test_large_velocities_open_disc():
+    s = vg.Surface.disc(3.0)
+    v = np.zeros((s.num_points, 3), np.float32)
+    v[:, :2] = s.positions[:, :2] * 10.0  # radial stretch, 50 at the rim
+    s.velocities = v
+    s.step(2)
+    rep = s.check()
+    assert rep.components == 1 and rep.boundary_points > 0
+    np.testing.assert_allclose(s.positions[:, 2], 0.0, atol=1e-4)
+
+
+@pytest.mark.xfail(strict=True, raises=vg.InvariantError, reason="KNOWN DEFECT (issue 2, open): fast contraction / rough random velocity fields leave short edges whose fuse the guards refuse; strict so it fails once fixed")
+@settings(
+    max_examples=25,
+    deadline=None,
+    derandomize=True,
+    database=None,
+    suppress_health_check=[HealthCheck.too_slow],
+)
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    scale=st.floats(0.0, 6.0),
+    normal_bias=st.floats(-1.0, 2.0),
+    steps=st.integers(1, 4),
+)
+def test_random_velocity_fields_keep_invariants(seed, scale, normal_bias, steps):
+    s = vg.Surface.sphere(2.0)
+    rng = np.random.default_rng(seed)
+    v = rng.normal(size=(s.num_points, 3)) * scale + s.normals * normal_bias
+    s.velocities = v
+    for _ in range(steps):
+        s.step(1)
+        rep = s.check()
+        assert rep.ok
+        assert rep.components == 1
+        assert rep.boundary_points == 0
+    assert np.isfinite(s.positions).all()
+    e = s.edges
+    assert np.all(e[:, 0] < e[:, 1])
+    assert num_components(s.num_points, e) == 1
+    assert s.num_points - len(e) + len(s.triangles) == 2  # still a sphere topologically

@@ -1,0 +1,293 @@
+"""Constructors, topology invariants and the zero-copy array views."""
+
+import copy
+
+import numpy as np
+import pytest
+
+import velogrow as vg
+from _helpers import (
+    boundary_edges,
+    boundary_loops,
+    edge_lengths,
+    euler_characteristic,
+    num_components,
+)
+
+ATTRS = [("positions", 3), ("normals", 3), ("velocities", 3), ("colors", 3), ("uvs", 2)]
+
+
+@pytest.fixture(params=["sphere", "disc", "plane"])
+def primitive(request):
+    if request.param == "sphere":
+        return vg.Surface.sphere(3.0)
+    if request.param == "disc":
+        return vg.Surface.disc(4.0)
+    return vg.Surface.plane(6.0, 4.0)
+
+
+# --- constructors -------------------------------------------------------------------
+
+
+def test_sphere_is_closed_without_boundary():
+    s = vg.Surface.sphere(3.0)
+    rep = s.check()
+    assert rep.ok and rep.problem == ""
+    assert rep.components == 1
+    assert rep.boundary_points == 0
+    assert not s.boundary.any()
+    assert len(boundary_edges(s.triangles)) == 0
+    assert boundary_loops(s) == 0
+    # closed triangle mesh: every edge in exactly two triangles -> 3F = 2E
+    assert 3 * len(s.triangles) == 2 * len(s.edges)
+    assert euler_characteristic(s) == 2
+    r = np.linalg.norm(s.positions, axis=1)
+    np.testing.assert_allclose(r, 3.0, rtol=1e-4)
+    # outward unit normals
+    np.testing.assert_allclose(np.linalg.norm(s.normals, axis=1), 1.0, atol=1e-5)
+    assert np.all(np.einsum("ij,ij->i", s.normals, s.positions / r[:, None]) > 0.95)
+
+
+@pytest.mark.parametrize(
+    "make", [lambda: vg.Surface.disc(4.0), lambda: vg.Surface.plane(6.0, 4.0)], ids=["disc", "plane"]
+)
+def test_open_primitives_have_one_boundary_loop(make):
+    s = make()
+    rep = s.check()
+    assert rep.components == 1
+    assert boundary_loops(s) == 1
+    assert euler_characteristic(s) == 1
+    b = boundary_edges(s.triangles)
+    # boundary flags agree with the points on boundary edges
+    assert set(np.unique(b).tolist()) == set(np.flatnonzero(s.boundary).tolist())
+    assert rep.boundary_points == int(s.boundary.sum()) > 0
+    # every boundary vertex has exactly two boundary edges (a simple loop)
+    counts = np.bincount(b.ravel(), minlength=s.num_points)
+    assert set(counts[s.boundary].tolist()) == {2}
+    # flat in z = 0, normals +z
+    np.testing.assert_allclose(s.positions[:, 2], 0.0, atol=1e-6)
+    np.testing.assert_allclose(s.normals, np.tile([0, 0, 1], (s.num_points, 1)), atol=1e-5)
+
+
+def test_disc_boundary_on_circle_and_plane_extent():
+    d = vg.Surface.disc(4.0)
+    r = np.linalg.norm(d.positions[:, :2], axis=1)
+    assert r.max() <= 4.0 + 1e-4
+    np.testing.assert_allclose(r[d.boundary], 4.0, rtol=1e-4)
+    p = vg.Surface.plane(6.0, 4.0)
+    lo, hi = p.positions.min(axis=0), p.positions.max(axis=0)
+    np.testing.assert_allclose(lo[:2], [-3.0, -2.0], atol=1e-4)
+    np.testing.assert_allclose(hi[:2], [3.0, 2.0], atol=1e-4)
+
+
+def test_primitives_respect_density(primitive):
+    prm = primitive.params
+    L = edge_lengths(primitive)
+    assert L.max() <= prm.r_max * (1 + 1e-4)
+    assert L.min() >= 0.75 * prm.r_min
+    assert primitive.check().long_edges == 0
+
+
+def test_finer_spacing_gives_more_points():
+    coarse = vg.Surface.sphere(3.0, vg.Params.for_spacing(1.0))
+    fine = vg.Surface.sphere(3.0, vg.Params.for_spacing(0.5))
+    # point count scales roughly with 1 / spacing^2
+    assert fine.num_points > 2.5 * coarse.num_points
+    assert fine.params.r_max == pytest.approx(0.5)
+    assert fine.params.r_min == pytest.approx(0.25)
+
+
+@pytest.mark.parametrize(
+    "call",
+    [
+        lambda: vg.Surface.sphere(-1.0),
+        lambda: vg.Surface.sphere(float("nan")),
+        lambda: vg.Surface.sphere(0.01),
+        lambda: vg.Surface.disc(0.0),
+        lambda: vg.Surface.plane(-2.0, 3.0),
+        lambda: vg.Params(r_min=2.0, r_max=1.0),
+        lambda: vg.Params(r_min=-0.5),
+        lambda: vg.Params(dt=float("inf")),
+        lambda: vg.Params.for_spacing(0.0),
+    ],
+)
+def test_bad_constructor_arguments_raise_invalid_input(call):
+    with pytest.raises(vg.InvalidInputError):
+        call()
+
+
+def test_tiny_sphere_error_mentions_r_max():
+    with pytest.raises(vg.InvalidInputError, match="r_max"):
+        vg.Surface.sphere(0.01)
+
+
+def test_exception_hierarchy():
+    assert issubclass(vg.InvalidInputError, vg.VelogrowError)
+    assert issubclass(vg.InvalidInputError, ValueError)
+    assert issubclass(vg.InvalidTypeError, TypeError)
+    assert issubclass(vg.FileFormatError, ValueError)
+    assert issubclass(vg.FileIOError, OSError)
+    assert issubclass(vg.InvariantError, RuntimeError)
+    for e in (vg.InvalidTypeError, vg.FileFormatError, vg.FileIOError, vg.InvariantError):
+        assert issubclass(e, vg.VelogrowError)
+
+
+def test_params_keyword_only_and_fields():
+    p = vg.Params(r_min=0.3, r_max=0.7, dt=0.05, threads=1)
+    assert (p.r_min, p.r_max, p.threads) == (pytest.approx(0.3), pytest.approx(0.7), 1)
+    assert p.dt == pytest.approx(0.05)
+    with pytest.raises(TypeError):
+        vg.Params(0.3, 0.7)  # keyword-only
+    s = vg.Surface.sphere(3.0, p)
+    assert s.params.r_max == pytest.approx(0.7)
+
+
+# --- zero-copy views ----------------------------------------------------------------
+
+
+@pytest.mark.parametrize("name,cols", ATTRS)
+def test_views_are_float32_c_contiguous_readonly(primitive, name, cols):
+    a = getattr(primitive, name)
+    assert a.dtype == np.float32
+    assert a.shape == (primitive.num_points, cols)
+    assert a.flags.c_contiguous
+    assert not a.flags.writeable
+    with pytest.raises(ValueError):
+        a[0, 0] = 1.0
+    with pytest.raises(ValueError):
+        a[...] = 0.0
+    # zero copy: two reads share one buffer
+    b = getattr(primitive, name)
+    assert np.shares_memory(a, b)
+    assert a.__array_interface__["data"][0] == b.__array_interface__["data"][0]
+
+
+def test_positions_view_shares_core_buffer_across_reads():
+    s = vg.Surface.sphere(3.0)
+    assert np.shares_memory(s.positions, s.positions)
+    a = s.positions
+    # a setter copies into the core buffer, so an old view sees the new values
+    new = np.asarray(a, dtype=np.float32) * 1.5
+    s.positions = new
+    np.testing.assert_array_equal(a, new)
+    np.testing.assert_array_equal(s.positions, new)
+
+
+def test_edges_and_triangles_are_copies_not_views():
+    s = vg.Surface.sphere(3.0)
+    e1, e2 = s.edges, s.edges
+    assert not np.shares_memory(e1, e2)
+    e1[0, 0] = -7  # a copy: writable, and the surface does not change
+    assert s.edges[0, 0] != -7
+
+
+def test_view_taken_before_step_stays_valid():
+    s = vg.Surface.sphere(2.0)
+    n0 = s.num_points
+    old_pos = s.positions
+    old_vel = s.velocities
+    s.velocities = s.normals * 2.0
+    for _ in range(25):
+        s.step(2)
+    assert s.num_points > 4 * n0  # the surface grew a lot (buffers reallocated)
+    # the old view still has its old shape and is readable without a crash
+    assert old_pos.shape == (n0, 3)
+    assert old_vel.shape == (n0, 3)
+    assert not old_pos.flags.writeable
+    a = np.array(old_pos)  # touches every element
+    assert np.isfinite(a).all()
+    assert np.isfinite(np.asarray(old_vel)).all()
+    # whatever (possibly stale) state it shows, it is a state of this sphere:
+    # radii between the initial and the final radius, not garbage memory
+    r_final = np.linalg.norm(s.positions, axis=1).max()
+    r_old = np.linalg.norm(a, axis=1)
+    assert r_old.min() >= 2.0 * (1 - 1e-3)
+    assert r_old.max() <= r_final * (1 + 1e-3)
+    assert np.ptp(r_old) < 0.05 * r_old.mean()
+    # it is detached from the grown surface; a fresh read reflects the growth
+    assert not np.shares_memory(old_pos, s.positions)
+    assert s.positions.shape == (s.num_points, 3)
+    del s
+    import gc
+
+    gc.collect()
+    # the view keeps its block alive after the surface is gone
+    np.testing.assert_array_equal(old_pos, a)
+
+
+def test_view_outlives_surface():
+    s = vg.Surface.sphere(3.0)
+    a = s.positions
+    c = np.array(a)
+    del s
+    import gc
+
+    gc.collect()
+    np.testing.assert_array_equal(a, c)
+
+
+def test_edges_int32_sorted_unique(primitive):
+    e = primitive.edges
+    assert e.dtype == np.int32
+    assert e.ndim == 2 and e.shape[1] == 2
+    assert e.shape[0] == primitive.num_edges
+    assert np.all(e[:, 0] < e[:, 1])
+    assert e.min() >= 0 and e.max() < primitive.num_points
+    assert len(np.unique(e, axis=0)) == len(e)
+    # valences agree with edge counts
+    counts = np.bincount(e.ravel(), minlength=primitive.num_points)
+    v = primitive.valences
+    assert v.dtype == np.int32 and v.shape == (primitive.num_points,)
+    np.testing.assert_array_equal(counts, v)
+    assert num_components(primitive.num_points, e) == 1
+
+
+def test_triangles_consistent_with_edges(primitive):
+    t = primitive.triangles
+    assert t.dtype == np.int32 and t.shape[1] == 3
+    tri_edges = np.unique(np.sort(np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]]), 1), axis=0)
+    edges = np.unique(primitive.edges, axis=0)
+    np.testing.assert_array_equal(tri_edges, edges)
+    # each directed half-edge appears at most once (consistent orientation)
+    he = np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]])
+    assert len(np.unique(he, axis=0)) == len(he)
+
+
+def test_triangles_counter_clockwise_seen_from_outside():
+    s = vg.Surface.sphere(3.0)
+    p = s.positions.astype(np.float64)
+    t = s.triangles
+    n = np.cross(p[t[:, 1]] - p[t[:, 0]], p[t[:, 2]] - p[t[:, 0]])
+    c = p[t].mean(axis=1)
+    assert np.all(np.einsum("ij,ij->i", n, c) > 0)
+
+
+def test_copy_is_independent():
+    s = vg.Surface.sphere(3.0)
+    s.set_channel("x", s.positions[:, 0].copy())
+    for c in (s.copy(), copy.copy(s), copy.deepcopy(s)):
+        np.testing.assert_array_equal(c.positions, s.positions)
+        assert c.channels == s.channels
+        assert not np.shares_memory(c.positions, s.positions)
+        c.velocities = c.normals
+        c.step(3)
+        assert c.num_points != s.num_points or not np.array_equal(c.positions, s.positions)
+        assert s.time == 0.0
+        np.testing.assert_allclose(np.linalg.norm(s.positions, axis=1), 3.0, rtol=1e-4)
+
+
+def test_measure_and_check_report_fields():
+    s = vg.Surface.sphere(3.0)
+    m = s.measure()
+    c = s.check()
+    assert m.ok and c.ok
+    assert m.num_points == s.num_points == c.num_points
+    assert m.num_edges == s.num_edges == len(s.edges)
+    L = edge_lengths(s)
+    assert m.min_edge == pytest.approx(L.min(), rel=1e-5)
+    assert m.max_edge == pytest.approx(L.max(), rel=1e-5)
+    assert m.mean_edge == pytest.approx(L.mean(), rel=1e-4)
+    assert m.max_valence == s.valences.max()
+    assert m.min_valence == s.valences.min()
+    assert m.mean_valence == pytest.approx(s.valences.mean(), rel=1e-6)
+    assert "ok" in repr(c)
