@@ -15,8 +15,10 @@ option(VELOGROW_TESTS "Build the GoogleTest suite" ON)
 option(VELOGROW_BENCH "Build the benchmarks" ON)
 option(VELOGROW_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 
-# -Wno-restrict: GCC 12 false positive on std::string operator+ at -O3 (GCC bug 105329).
-set(VELOGROW_WARNINGS -Wall -Wextra -Wpedantic -Werror -Wno-missing-field-initializers -Wno-restrict)
+# -Wno-restrict, -Wno-maybe-uninitialized: GCC 12 false positives at -O3 (std::string
+# operator+, GCC bug 105329; OpenMesh property vectors inlined from its headers).
+set(VELOGROW_WARNINGS -Wall -Wextra -Wpedantic -Werror -Wno-missing-field-initializers -Wno-restrict
+    -Wno-maybe-uninitialized)
 if(VELOGROW_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)

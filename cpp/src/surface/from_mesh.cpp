@@ -17,8 +17,7 @@
 
 #include "velogrow/core/errors.hpp"
 #include "velogrow/sim/resample.hpp"
-#include "velogrow/surface/check.hpp" // DEBUG
-#include <cstdio>                     // DEBUG
+#include "velogrow/surface/check.hpp"
 
 namespace velogrow {
 
@@ -37,6 +36,8 @@ constexpr double kMaxPoints = 50.0e6;
 /// Valence a collapse may create (unless it lowers the larger valence).
 constexpr int kCollapseValence = 12;
 constexpr int kRemeshIterations = 40;
+/// Rounds after which valence-polishing flips alone do not extend the remeshing.
+constexpr int kPolishIterations = 6;
 constexpr int kResampleRounds = 50;
 
 std::string fmt(double v) {
@@ -502,10 +503,17 @@ public:
 
   void run() {
     for (int it = 0; it < kRemeshIterations; ++it) {
-      const int64_t changes = split_long() + collapse_short() + flip_valence();
+      const int64_t sp = split_long();
+      const int64_t co = collapse_short();
+      const int64_t fl = flip_valence();
       relax();
-      m_.garbage_collection();
-      if (changes == 0 && it > 0)
+      if (sp + co > 0)
+        m_.garbage_collection();
+      // Stop once nothing is out of range; a trickle of flips that only
+      // polish valences is not worth more rounds.
+      const bool trickle = co * 1000 < static_cast<int64_t>(m_.n_vertices());
+      if (it > 0 && sp == 0 && (co == 0 || (trickle && it >= 2)) &&
+          (fl == 0 || it >= kPolishIterations))
         break;
     }
     split_long();
@@ -654,7 +662,18 @@ private:
   /// Flips interior edges where that evens out the four valences.
   int64_t flip_valence() {
     int64_t done = 0;
-    for (int pass = 0; pass < 16; ++pass) {
+    // Valences and targets cached per vertex (flips keep boundary status).
+    std::vector<int> &val = valence_, &target = target_;
+    val.assign(m_.n_vertices(), 0);
+    target.assign(m_.n_vertices(), 6);
+    for (VH v : m_.vertices()) {
+      val[static_cast<std::size_t>(v.idx())] = static_cast<int>(m_.valence(v));
+      target[static_cast<std::size_t>(v.idx())] = target_valence(v);
+    }
+    auto at = [](std::vector<int> &x, VH v) -> int & {
+      return x[static_cast<std::size_t>(v.idx())];
+    };
+    for (int pass = 0; pass < 4; ++pass) {
       int64_t this_pass = 0;
       for (EH e : m_.edges()) {
         if (m_.status(e).deleted() || m_.is_boundary(e))
@@ -663,11 +682,9 @@ private:
         const VH a = m_.from_vertex_handle(h0), b = m_.to_vertex_handle(h0);
         const VH c = m_.to_vertex_handle(m_.next_halfedge_handle(h0));
         const VH d = m_.to_vertex_handle(m_.next_halfedge_handle(h1));
-        const int va = static_cast<int>(m_.valence(a)), vb = static_cast<int>(m_.valence(b));
-        const int vc = static_cast<int>(m_.valence(c)), vd = static_cast<int>(m_.valence(d));
+        const int va = at(val, a), vb = at(val, b), vc = at(val, c), vd = at(val, d);
         auto sq = [](int x) { return x * x; };
-        const int ta = target_valence(a), tb = target_valence(b), tc = target_valence(c),
-                  td = target_valence(d);
+        const int ta = at(target, a), tb = at(target, b), tc = at(target, c), td = at(target, d);
         const int before = sq(va - ta) + sq(vb - tb) + sq(vc - tc) + sq(vd - td);
         const int after = sq(va - 1 - ta) + sq(vb - 1 - tb) + sq(vc + 1 - tc) + sq(vd + 1 - td);
         if (after >= before || va <= 3 || vb <= 3 || vc + 1 > kMaxValence || vd + 1 > kMaxValence)
@@ -692,6 +709,10 @@ private:
         if (OpenMesh::dot(n3, avg) <= 0.0 || OpenMesh::dot(n4, avg) <= 0.0)
           continue;
         m_.flip(e);
+        --at(val, a);
+        --at(val, b);
+        ++at(val, c);
+        ++at(val, d);
         ++this_pass;
       }
       done += this_pass;
@@ -709,7 +730,8 @@ private:
         continue;
       const OmPoint p = m_.point(v);
       OmPoint normal(0.0, 0.0, 0.0), centroid(0.0, 0.0, 0.0);
-      std::vector<OmPoint> normals;
+      std::vector<OmPoint> &normals = normals_;
+      normals.clear();
       for (HH h : m_.voh_range(v)) {
         const OmPoint q = m_.point(m_.to_vertex_handle(h));
         centroid += q;
@@ -763,6 +785,8 @@ private:
 
   OmMesh &m_;
   double rmin_, rmax_;
+  std::vector<OmPoint> normals_;      ///< scratch for relax()
+  std::vector<int> valence_, target_; ///< scratch for flip_valence()
 };
 
 } // namespace
@@ -836,25 +860,20 @@ Surface from_mesh(std::span<const glm::vec3> vertices, std::span<const int32_t> 
                          std::to_string(mesh.valence(v)) + " neighbours)");
   Surface s = Surface::from_triangles(positions, tris, params);
   // resample_to_density relaxes every interior point at least once, which
-  // rounds off creases and corners; call it only where the remeshing left an
-  // edge out of range, so a mesh already at density keeps its exact shape.
+  // rounds off creases and corners (and un-evens a mesh that is already at
+  // density); call it only where the remeshing left an edge longer than
+  // r_max, or more or shorter short edges than check() exempts, so a mesh at
+  // density keeps its exact shape.
+  int64_t short_edges = 0, edges = 0;
   bool in_range = true;
   for (const auto &e : s.edge_list()) {
     const float l = glm::length(s.positions()[e[0]] - s.positions()[e[1]]);
-    in_range = in_range && l >= params.r_min && l <= params.r_max;
+    ++edges;
+    short_edges += l < params.r_min;
+    in_range = in_range && l <= params.r_max && l >= kShortEdgeFloor * params.r_min;
   }
-  if (getenv("VG_DEBUG")) {
-    auto r = measure(s);
-    fprintf(stderr, "DEBUG after remesh: pts %d min %g max %g short %ld long %ld maxval %d\n",
-            r.num_points, r.min_edge, r.max_edge, r.short_edges, r.long_edges, r.max_valence);
-    for (auto e : s.edge_list()) {
-      float l = glm::length(s.positions()[e[0]] - s.positions()[e[1]]);
-      if (l < params.r_min)
-        fprintf(stderr, " rshort %d(v%d,b%d) %d(v%d,b%d) %g  p=(%g,%g)\n", e[0], s.valence(e[0]),
-                s.is_boundary(e[0]), e[1], s.valence(e[1]), s.is_boundary(e[1]), l,
-                s.positions()[e[0]].x, s.positions()[e[0]].y);
-    }
-  }
+  in_range = in_range && static_cast<double>(short_edges) <=
+                             0.5 * kShortEdgeFraction * static_cast<double>(edges);
   if (!in_range)
     resample_to_density(s, kResampleRounds);
 

@@ -11,7 +11,7 @@
 #include <glm/geometric.hpp>
 
 #include "velogrow/core/errors.hpp"
-#include "velogrow/sim/resample.hpp"
+#include "velogrow/surface/from_mesh.hpp"
 
 namespace velogrow {
 
@@ -20,8 +20,6 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 /// Refuse primitives that would need more points than this (memory guard).
 constexpr double kMaxPoints = 50.0e6;
-/// Rounds of resample_to_density after construction.
-constexpr int kResampleRounds = 50;
 
 using Tri = std::array<int32_t, 3>;
 
@@ -89,43 +87,6 @@ void check_point_count(const std::string &what, double points, double area, cons
                      fmt(p.r_max) + " (area " + fmt(area) + "); use r_max >= " + fmt(r_fit));
 }
 
-std::vector<std::vector<int32_t>> adjacency(const Mesh &m) {
-  std::vector<std::vector<int32_t>> adj(m.pos.size());
-  for (const Tri &t : m.tris)
-    for (int c = 0; c < 3; ++c) {
-      adj[t[c]].push_back(t[(c + 1) % 3]);
-      adj[t[c]].push_back(t[(c + 2) % 3]);
-    }
-  for (auto &a : adj) {
-    std::sort(a.begin(), a.end());
-    a.erase(std::unique(a.begin(), a.end()), a.end());
-  }
-  return adj;
-}
-
-/// Uniform Laplacian smoothing of the points not marked fixed; `project`
-/// maps a moved point back onto the primitive.
-template <class Project>
-void smooth(Mesh &m, const std::vector<uint8_t> &fixed, int iterations, float weight,
-            Project project) {
-  const auto adj = adjacency(m);
-  std::vector<glm::vec3> next(m.pos.size());
-  for (int it = 0; it < iterations; ++it) {
-    for (std::size_t i = 0; i < m.pos.size(); ++i) {
-      if (fixed[i] || adj[i].empty()) {
-        next[i] = m.pos[i];
-        continue;
-      }
-      glm::vec3 c(0.0f);
-      for (int32_t j : adj[i])
-        c += m.pos[j];
-      c /= static_cast<float>(adj[i].size());
-      next[i] = project(m.pos[i] + weight * (c - m.pos[i]));
-    }
-    m.pos.swap(next);
-  }
-}
-
 // --- sphere -------------------------------------------------------------------
 
 Mesh octahedron(float radius) {
@@ -137,7 +98,9 @@ Mesh octahedron(float radius) {
 }
 
 /// A class-I geodesic sphere: each icosahedron face split into n^2
-/// triangles, projected to the sphere, then smoothed on the sphere.
+/// triangles with points placed by spherical (sin-weighted) interpolation of
+/// the face's corners; edge lengths vary by about 1.2x. (Laplacian smoothing
+/// would make them less even, not more.)
 Mesh icosphere(int n, float radius) {
   const double phi = (1.0 + std::sqrt(5.0)) / 2.0;
   const std::array<glm::dvec3, 12> corner = {{{-1, phi, 0},
@@ -186,10 +149,13 @@ Mesh icosphere(int n, float radius) {
     auto it = ids.find(key);
     if (it != ids.end())
       return it->second;
-    const glm::dvec3 p =
-        (corner[f[0]] * static_cast<double>(w[0]) + corner[f[1]] * static_cast<double>(w[1]) +
-         corner[f[2]] * static_cast<double>(w[2])) /
-        static_cast<double>(n);
+    // Weights sin(w alpha) make the points equally spaced in arc along the
+    // icosahedron's edges (slerp) and much more even inside than a plain
+    // projection of the flat subdivision.
+    const double alpha = std::acos(1.0 / std::sqrt(5.0));
+    glm::dvec3 p(0.0);
+    for (int c = 0; c < 3; ++c)
+      p += glm::normalize(corner[f[c]]) * std::sin(alpha * w[c] / n);
     const auto id = static_cast<int32_t>(m.pos.size());
     m.pos.push_back(glm::vec3(glm::normalize(p) * static_cast<double>(radius)));
     ids.emplace(key, id);
@@ -203,9 +169,6 @@ Mesh icosphere(int n, float radius) {
           m.tris.push_back(
               {vertex(face, i + 1, j), vertex(face, i + 1, j + 1), vertex(face, i, j + 1)});
       }
-  const std::vector<uint8_t> fixed(m.pos.size(), 0);
-  smooth(m, fixed, std::min(2 * n + 4, 40), 0.5f,
-         [&](const glm::vec3 &p) { return glm::normalize(p) * radius; });
   return m;
 }
 
@@ -241,7 +204,9 @@ void zip(Mesh &m, const std::vector<int32_t> &right, const std::vector<int32_t> 
   }
 }
 
-/// Concentric rings: ring k (radius k * radius / rings) has 6k points.
+/// Concentric rings: ring k (radius k * radius / rings) has 6k points; edge
+/// lengths vary by about 1.45x (radial h, chords ~1.05 h, diagonals where the
+/// rings' points line up ~1.45 h).
 Mesh disc_mesh(int rings, float radius) {
   Mesh m;
   m.pos.push_back(glm::vec3(0.0f));
@@ -264,10 +229,6 @@ Mesh disc_mesh(int rings, float radius) {
     }
     inner.swap(outer);
   }
-  std::vector<uint8_t> fixed(m.pos.size(), 0);
-  for (std::size_t i = m.pos.size() - static_cast<std::size_t>(6 * rings); i < m.pos.size(); ++i)
-    fixed[i] = 1;
-  smooth(m, fixed, std::min(rings + 4, 40), 0.5f, [](const glm::vec3 &p) { return p; });
   return m;
 }
 
@@ -317,11 +278,16 @@ Mesh plane_mesh(const PlaneLayout &l, float sx, float sy, int rows_limit) {
 
 // --- finishing -------------------------------------------------------------
 
-/// Builds the surface, resamples it and restores the exact shape, normals and
-/// uv (resampling interpolates uv, which is wrong across the sphere's seam).
+/// Builds the surface and restores the exact shape, normals and uv. A mesh
+/// with every edge in [r_min, r_max] is used as it is: resample_to_density
+/// would relax it at least once, which un-evens the disc's rings and can
+/// leave short edges. Otherwise (no regular layout fits this size and
+/// spacing, e.g. a small sphere with r_max = 1.5 r_min) the mesh goes
+/// through from_mesh's topology-preserving remeshing.
 template <class Fix> Surface finish(const Mesh &m, const Params &params, Fix fix) {
-  Surface s = Surface::from_triangles(m.pos, m.tris, params);
-  resample_to_density(s, kResampleRounds);
+  Surface s = fit_score(edge_range(m), params) <= 1.0 + 1e-4
+                  ? Surface::from_triangles(m.pos, m.tris, params)
+                  : from_mesh(m.pos, m.tris, params);
   auto &pos = s.positions();
   auto &nrm = s.normals();
   auto &uv = s.uvs();
@@ -375,8 +341,8 @@ Surface make_disc(float radius, const Params &params) {
   if (radius < params.r_min)
     throw_too_small("a disc of radius " + fmt(radius), radius, params);
   const double area = kPi * radius * radius;
-  // Ring spacing h gives edges in about [h, 1.15 h].
-  const double h_target = 0.5 * (params.r_min + params.r_max) / 1.07;
+  // Ring spacing h gives edges in about [h, 1.45 h].
+  const double h_target = std::sqrt(params.r_min * params.r_max / 1.45);
   const double rings_est = radius / h_target;
   check_point_count("a disc of radius " + fmt(radius), 3.0 * rings_est * rings_est + 1.0, area,
                     params);
@@ -414,32 +380,45 @@ Surface make_plane(float size_x, float size_y, const Params &params) {
   const double area = static_cast<double>(size_x) * size_y;
   const double target = 0.5 * (params.r_min + params.r_max);
   const double row_height = target * std::sqrt(3.0) / 2.0;
-  const double nx_est = size_x / target, ny_est = size_y / row_height;
   check_point_count("a plane of " + fmt(size_x) + " x " + fmt(size_y),
-                    (nx_est + 1.0) * (ny_est + 1.0), area, params);
-  const int nx0 = std::max(1, static_cast<int>(std::lround(nx_est)));
-  const int ny0 = std::max(1, static_cast<int>(std::lround(ny_est)));
-  // Every row pair of the lattice is alike, so three rows score a layout.
+                    (size_x / target + 1.0) * (size_y / row_height + 1.0), area, params);
+  // Rows run along x, or (transposed) along y; every row pair of the lattice
+  // is alike, so three rows score a layout.
   PlaneLayout best;
+  bool best_transposed = false;
   double best_score = std::numeric_limits<double>::max();
-  for (int nx = std::max(1, nx0 - 1); nx <= nx0 + 1; ++nx)
-    for (int ny = std::max(1, ny0 - 1); ny <= ny0 + 1; ++ny) {
-      const double dx = static_cast<double>(size_x) / nx;
-      std::vector<PlaneLayout> layouts;
-      layouts.push_back({nx, ny, nx - 1, dx});                      // aligned columns
-      layouts.push_back({nx, ny, nx, size_x / (nx + 1.0)});         // evenly spread
-      for (double g : {0.75, 0.85})                                 // interleaved,
-        if (nx >= 2 && (size_x - 2.0 * g * dx) / (nx - 1) > g * dx) // taper at sides
-          layouts.push_back({nx, ny, nx, g * dx});
-      for (const PlaneLayout &l : layouts) {
-        const double score = fit_score(edge_range(plane_mesh(l, size_x, size_y, 2)), params);
-        if (score < best_score) {
-          best_score = score;
-          best = l;
+  for (bool transposed : {false, true}) {
+    const float along = transposed ? size_y : size_x, across = transposed ? size_x : size_y;
+    const int nx0 = std::max(1, static_cast<int>(std::lround(along / target)));
+    const int ny0 = std::max(1, static_cast<int>(std::lround(across / row_height)));
+    for (int nx = std::max(1, nx0 - 1); nx <= nx0 + 1; ++nx)
+      for (int ny = std::max(1, ny0 - 1); ny <= ny0 + 1; ++ny) {
+        const double dx = static_cast<double>(along) / nx;
+        std::vector<PlaneLayout> layouts;
+        layouts.push_back({nx, ny, nx - 1, dx});                     // aligned columns
+        layouts.push_back({nx, ny, nx, along / (nx + 1.0)});         // evenly spread
+        for (double g : {0.75, 0.85})                                // interleaved,
+          if (nx >= 2 && (along - 2.0 * g * dx) / (nx - 1) > g * dx) // taper at sides
+            layouts.push_back({nx, ny, nx, g * dx});
+        for (const PlaneLayout &l : layouts) {
+          const double score = fit_score(edge_range(plane_mesh(l, along, across, 2)), params);
+          if (score < best_score - 1e-9) {
+            best_score = score;
+            best = l;
+            best_transposed = transposed;
+          }
         }
       }
-    }
-  const Mesh m = plane_mesh(best, size_x, size_y, best.ny);
+  }
+  Mesh m = best_transposed ? plane_mesh(best, size_y, size_x, best.ny)
+                           : plane_mesh(best, size_x, size_y, best.ny);
+  if (best_transposed) {
+    // Swapping x and y mirrors the plane; reverse the triangles to keep +z.
+    for (glm::vec3 &p : m.pos)
+      std::swap(p.x, p.y);
+    for (Tri &t : m.tris)
+      std::swap(t[1], t[2]);
+  }
   return finish(m, params, [&](glm::vec3 &p, glm::vec3 &nrm, glm::vec2 &uv, bool) {
     p.z = 0.0f;
     nrm = glm::vec3(0.0f, 0.0f, 1.0f);

@@ -1,9 +1,11 @@
 #pragma once
-// Ready-made starting surfaces. Each is built at the surface density (every
-// edge length in [r_min, r_max]) with near-regular valences, then passed
-// through resample_to_density, so it satisfies the surface invariants as
-// returned: valence <= kMaxValence, one connected component, consistent
-// orientation. Colors are white, velocities zero, channels empty.
+// Ready-made starting surfaces. Each is laid out directly at the surface
+// density (every edge length in [r_min, r_max], near-regular valences); when
+// no regular layout fits the size and spacing (e.g. r_max close to
+// 1.5 r_min) the layout is remeshed by from_mesh. Either way it satisfies the
+// surface invariants as returned: edge lengths in range, valence <=
+// kMaxValence, one connected component, consistent orientation. Colors are
+// white, velocities zero, channels empty. Deterministic.
 #include "velogrow/core/params.hpp"
 #include "velogrow/surface/surface.hpp"
 
