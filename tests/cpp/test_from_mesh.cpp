@@ -253,7 +253,7 @@ TEST_P(FromMeshUvSphere, HighValencePolesAreReduced) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Radii, FromMeshUvSphere, ::testing::Values(8.0f, 2.0f, 1.2f));
+INSTANTIATE_TEST_SUITE_P(FromMeshRadii, FromMeshUvSphere, ::testing::Values(8.0f, 2.0f, 1.2f));
 
 TEST(FromMesh, OpenGridWithNgonsKeepsOneBoundaryLoop) {
   for (float h : {0.3f, 0.8f, 2.5f}) {

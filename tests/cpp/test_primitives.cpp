@@ -124,7 +124,8 @@ TEST_P(PrimitiveSphere, Invariants) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Radii, PrimitiveSphere, ::testing::Values(0.75f, 1.0f, 1.6f, 3.0f, 12.0f));
+INSTANTIATE_TEST_SUITE_P(PrimitiveSphereRadii, PrimitiveSphere,
+                         ::testing::Values(0.75f, 1.0f, 1.6f, 3.0f, 12.0f));
 
 TEST(PrimitiveSphereSpacing, OtherSpacingAndRatio) {
   Params p;
@@ -216,7 +217,7 @@ TEST_P(PrimitiveDisc, Invariants) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Radii, PrimitiveDisc,
+INSTANTIATE_TEST_SUITE_P(PrimitiveDiscRadii, PrimitiveDisc,
                          ::testing::Values(0.5f, 0.8f, 1.3f, 2.0f, 7.5f, 25.0f));
 
 TEST(PrimitiveDiscSpacing, TooSmallAndBadRadius) {
@@ -257,7 +258,7 @@ TEST_P(PrimitivePlane, Invariants) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Sizes, PrimitivePlane,
+INSTANTIATE_TEST_SUITE_P(PrimitivePlaneSizes, PrimitivePlane,
                          ::testing::Values(std::make_pair(4.0f, 3.0f), std::make_pair(10.0f, 2.0f),
                                            std::make_pair(0.7f, 0.7f), std::make_pair(1.0f, 20.0f),
                                            std::make_pair(0.5f, 3.3f),

@@ -303,7 +303,6 @@ struct Part {
   bool closed = true;
   double area = 0.0;
   double volume = 0.0;
-  int32_t points = 0;
 };
 
 /// Orients the triangles consistently per connected part (closed parts
@@ -446,13 +445,6 @@ std::vector<Part> orient(Soup &soup, std::vector<int32_t> &part_of) {
       throw InvalidInput("the mesh is not manifold at vertex " + vdesc(static_cast<int32_t>(v)) +
                          ": separate fans of polygons meet there (split the vertex or the parts)");
   }
-  std::vector<uint8_t> counted(np, 0);
-  for (std::size_t t = 0; t < nt; ++t)
-    for (int32_t v : soup.tris[t])
-      if (!counted[static_cast<std::size_t>(v)]) {
-        counted[static_cast<std::size_t>(v)] = 1;
-        ++parts[static_cast<std::size_t>(part_of[t])].points;
-      }
   return parts;
 }
 

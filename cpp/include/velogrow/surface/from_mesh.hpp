@@ -25,7 +25,8 @@ namespace velogrow {
 /// part (closed parts outward, open parts agreeing with most input polygons);
 /// remeshing by edge split, collapse and flip (with tangential relaxation)
 /// until edge lengths are in [r_min, r_max] and valences <= kMaxValence;
-/// Surface::from_triangles; resample_to_density. Normals are recomputed from
+/// Surface::from_triangles; resample_to_density only if edges are still out
+/// of range (its relaxation would round off creases). Normals are computed from
 /// the triangles, uv is the xy position mapped over the bounding box to
 /// [0, 1], colors are white.
 ///
