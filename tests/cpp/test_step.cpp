@@ -175,3 +175,26 @@ TEST(Step, LongInflationPassesCheckEveryStep) {
   EXPECT_EQ(rep.boundary_points, 0);
   EXPECT_GE(rep.min_valence, 3);
 }
+
+TEST(Step, RefusesAStepThatWouldGrowWithoutBound) {
+  // A point moved far away (as a corrupted file or a bad positions array
+  // could do) makes edges of ~1e6 r_max; the step must refuse, not allocate.
+  Surface s = seed_sphere(3.0f);
+  s.positions()[0] = {6e5f, 0.0f, 0.0f};
+  const auto before = s.num_points();
+  try {
+    s.step();
+    FAIL() << "step() accepted an edge of 6e5 x r_max";
+  } catch (const InvalidInput &e) {
+    EXPECT_NE(std::string(e.what()).find("r_max"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(s.num_points(), before);
+  EXPECT_EQ(s.positions()[0].x, 6e5f);
+  // A moderately long edge (a user lowering r_max) is still resampled.
+  s.positions()[0] = glm::normalize(s.positions()[1]) * 3.0f;
+  Params p = s.params();
+  p.r_max = 0.8f;
+  p.r_min = 0.4f;
+  s.set_params(p);
+  EXPECT_NO_THROW(s.step());
+}

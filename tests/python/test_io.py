@@ -235,10 +235,15 @@ def test_random_text_corruption_never_crashes(tmp_path):
         except vg.FileFormatError:
             failures += 1
             continue
-        # a file that loads is one the simulation can work on
+        # a file that loads is one the simulation can work on, or that step()
+        # refuses with a clear error (a coordinate corrupted to 1e5 makes
+        # edges that would need billions of points) -- never a crash
         loaded.measure()
         loaded.to_bytes()
-        loaded.step(1)
+        try:
+            loaded.step(1)
+        except vg.InvalidInputError as e:
+            assert "r_max" in str(e)
     assert failures > 0
 
 

@@ -26,6 +26,37 @@ double ms_since(Clock::time_point t) {
 }
 } // namespace
 
+namespace {
+// Edges far longer than r_max (a surface whose positions or parameters were
+// changed, or a hand-edited file) would make resampling spawn points without
+// bound. Estimate the points the split passes need before anything moves and
+// refuse a step that would exceed kMaxPoints, so the surface is left intact.
+void check_growth_fits(const Surface &s) {
+  const auto &P = s.positions();
+  const double rmax = s.params().r_max;
+  double needed = static_cast<double>(s.num_points());
+  double longest = 0.0;
+  for (int32_t i = 0; i < s.num_points(); ++i)
+    for (int32_t j : s.ring(i))
+      if (i < j) {
+        const glm::vec3 e = P[i] - P[j];
+        const double l = std::sqrt(static_cast<double>(glm::dot(e, e)));
+        if (l > rmax) {
+          // Splitting an edge of length l to r_max refines its two triangles
+          // about (l / r_max)^2 times.
+          needed += (l / rmax) * (l / rmax);
+          longest = std::max(longest, l);
+        }
+      }
+  if (!(needed <= static_cast<double>(kMaxPoints)))
+    throw InvalidInput(
+        "the surface has an edge of length " + std::to_string(longest) + ", " +
+        std::to_string(longest / rmax) + " x r_max; resampling it would need about " +
+        std::to_string(needed) + " points (limit " + std::to_string(kMaxPoints) +
+        "). Its positions do not fit its parameters: raise r_max or fix the positions");
+}
+} // namespace
+
 StepStats Surface::step(int n) {
   if (n < 0)
     throw InvalidInput("step(n): n must be >= 0, got " + std::to_string(n));
@@ -76,6 +107,7 @@ StepStats StepWorkspace::advance(Surface &s) {
   }
   const double max_speed = std::sqrt(static_cast<double>(max_speed2));
   st.max_speed = max_speed;
+  check_growth_fits(s);
   const double max_move = prm.substep_fraction * prm.r_min;
   const double need = std::ceil(max_speed * prm.dt / max_move);
   if (need > kMaxSubsteps)

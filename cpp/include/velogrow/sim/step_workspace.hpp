@@ -17,6 +17,9 @@ class Surface;
 
 /// Most substeps one step may take; a faster velocity field is an error.
 inline constexpr int kMaxSubsteps = 4096;
+/// Most points a step may grow a surface to (about 7 GB of state); a step that
+/// would need more is refused before it changes anything.
+inline constexpr int64_t kMaxPoints = 50'000'000;
 
 class StepWorkspace {
 public:
