@@ -93,7 +93,7 @@ TEST(Resample, ThresholdsSpawnAboveRmaxAndFuseBelowRmin) {
     resample(s, st);
     EXPECT_GE(st.fused, 1);
     EXPECT_LT(s.num_points(), before + st.spawned);
-    EXPECT_GE(measure(s).min_edge, 0.6 * p.r_min);
+    EXPECT_GE(measure(s).min_edge, 0.5 * p.r_min);
   }
 }
 

@@ -131,7 +131,6 @@ def test_shrinking_sphere_fuses():
     assert r.mean() == pytest.approx(4.0, rel=0.05)
 
 
-@pytest.mark.xfail(strict=True, raises=vg.InvariantError, reason="KNOWN DEFECT (issue 2, open): fast contraction / rough random velocity fields leave short edges whose fuse the guards refuse; strict so it fails once fixed")
 def test_fast_uniform_contraction_keeps_invariants():
     # every point moves towards the centre at 1x its distance per second
     # (10% of the radius per step): resampling must fuse fast enough
@@ -266,7 +265,7 @@ def test_large_velocities_open_disc():
     np.testing.assert_allclose(s.positions[:, 2], 0.0, atol=1e-4)
 
 
-@pytest.mark.xfail(strict=True, raises=vg.InvariantError, reason="KNOWN DEFECT (issue 2, open): fast contraction / rough random velocity fields leave short edges whose fuse the guards refuse; strict so it fails once fixed")
+@pytest.mark.xfail(strict=True, raises=vg.InvariantError, reason="KNOWN DEFECT (issue 2, open): white-noise velocity fields (independent random direction per point, ~0.3 r_min per step) crumple the surface and leave edges below 0.5 r_min whose fuse the guards refuse; strict so it fails once fixed")
 @settings(
     max_examples=25,
     deadline=None,

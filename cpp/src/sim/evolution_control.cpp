@@ -21,12 +21,17 @@ int64_t controlled_move(Surface &s, std::span<const glm::vec3> disp, const glm::
   const uint64_t gen = ++scratch.generation;
   if (scratch.marks.size() < static_cast<std::size_t>(workers))
     scratch.marks.resize(static_cast<std::size_t>(workers));
+  if (scratch.marks2.size() < static_cast<std::size_t>(workers))
+    scratch.marks2.resize(static_cast<std::size_t>(workers));
   std::vector<int64_t> held_count(static_cast<std::size_t>(workers), 0);
 
   parallel_for(n, workers, [&](int64_t b, int64_t e, int w) {
     auto &mark = scratch.marks[static_cast<std::size_t>(w)];
+    auto &mark2 = scratch.marks2[static_cast<std::size_t>(w)];
     if (mark.size() < static_cast<std::size_t>(n))
       mark.resize(static_cast<std::size_t>(n), 0);
+    if (mark2.size() < static_cast<std::size_t>(n))
+      mark2.resize(static_cast<std::size_t>(n), 0);
     for (int64_t ii = b; ii < e; ++ii) {
       const auto i = static_cast<int32_t>(ii);
       const glm::vec3 p = P[i];
@@ -41,12 +46,28 @@ int64_t controlled_move(Surface &s, std::span<const glm::vec3> disp, const glm::
       for (int32_t x : r)
         mark[static_cast<std::size_t>(x)] = stamp;
       const glm::vec3 ni = N[i];
+      bool ring2_marked = false; // the 2-ring is marked on first need
+      auto mark_ring2 = [&] {
+        if (ring2_marked)
+          return;
+        ring2_marked = true;
+        mark2[static_cast<std::size_t>(i)] = stamp;
+        for (int32_t x : r)
+          for (int32_t y : s.ring(x))
+            mark2[static_cast<std::size_t>(y)] = stamp;
+      };
       int why = 0; // 1 fold, 2 reach, 3 linked floor
       auto allowed = [&](const glm::vec3 &q) {
-        // Fold guard: none of i's triangles may turn over.
+        // Fold guard: none of i's triangles may turn over, judged where its
+        // corners are going (judging against the corners' old positions
+        // holds points of thin triangles that simply move with their
+        // neighbours).
         for (int k = 0; k < faces; ++k) {
+          const std::size_t ka = static_cast<std::size_t>(r[k]);
+          const std::size_t kc = static_cast<std::size_t>(r[(k + 1) % v]);
           const glm::vec3 a = P[r[k]], c = P[r[(k + 1) % v]];
-          if (glm::dot(glm::cross(a - p, c - p), glm::cross(a - q, c - q)) <= 0.0f) {
+          const glm::vec3 a2 = a + disp[ka], c2 = c + disp[kc];
+          if (glm::dot(glm::cross(a - p, c - p), glm::cross(a2 - q, c2 - q)) <= 0.0f) {
             why = 1;
             return false;
           }
@@ -63,12 +84,17 @@ int64_t controlled_move(Surface &s, std::span<const glm::vec3> disp, const glm::
           if (near2 >= reach2 || near2 >= old2)
             return true; // out of reach, or not approaching
           bool local = mark[static_cast<std::size_t>(o)] == stamp; // 1-ring
-          if (!local && glm::dot(N[o], ni) > 0.0f)
-            for (int32_t x : s.ring(o))
-              if (mark[static_cast<std::size_t>(x)] == stamp) {
-                local = true; // 2-ring, same side
+          if (!local && glm::dot(N[o], ni) > 0.0f) {
+            // Within three edges and facing the same side: the same sheet.
+            // (Three short edges of a fine patch can span less than reach.)
+            mark_ring2();
+            local = mark2[static_cast<std::size_t>(o)] == stamp;
+            for (int32_t x : s.ring(o)) {
+              if (local)
                 break;
-              }
+              local = mark2[static_cast<std::size_t>(x)] == stamp;
+            }
+          }
           if (!local) {
             why = 2;
             return false; // another part of the surface: stay out of reach

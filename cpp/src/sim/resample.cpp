@@ -11,6 +11,10 @@ namespace velogrow {
 
 namespace {
 
+// How far past r_max a fuse may stretch an edge (the spawn pass that follows
+// splits it). 1.5 keeps the halves of a split (0.75 r_max) clear of r_min.
+constexpr float kFuseStretch = 1.5f;
+
 inline int min_valence(const Surface &s, int32_t v) {
   return s.is_boundary(v) ? 2 : 4;
 }
@@ -91,7 +95,7 @@ int32_t split_edge(Surface &s, int32_t i, int32_t j) {
   return m;
 }
 
-CollapseVeto collapse_edge(Surface &s, int32_t i, int32_t j) {
+CollapseVeto collapse_edge(Surface &s, int32_t i, int32_t j, float stretch) {
   if (i == j || !s.has_edge(i, j))
     return CollapseVeto::NotAnEdge;
   const int32_t a = s.left_of(i, j);
@@ -143,7 +147,7 @@ CollapseVeto collapse_edge(Surface &s, int32_t i, int32_t j) {
       pairs[np++] = {u, w, tri_normal(P[c], P[u], P[w])};
     }
   }
-  const float r_max2 = s.params().r_max * s.params().r_max;
+  const float r_max2 = stretch * stretch * s.params().r_max * s.params().r_max;
   // A fuse must not leave an edge shorter than the one it removes.
   const float short2 = length2(P[i] - P[j]);
   CollapseVeto geometric = CollapseVeto::LongEdge;
@@ -309,18 +313,98 @@ void flip_around(Surface &s, std::vector<int32_t> &touched, StepStats &stats) {
   }
 }
 
+void centre_spawned_point(Surface &s, int32_t m) {
+  if (s.is_dead(m) || s.is_boundary(m))
+    return;
+  auto &P = s.positions();
+  const glm::vec3 n = s.normals()[m];
+  const float rmin2 = s.params().r_min * s.params().r_min;
+  const float rmax2 = s.params().r_max * s.params().r_max;
+  const auto r = s.ring(m);
+  const int v = static_cast<int>(r.size());
+  glm::vec3 c(0.0f);
+  float shortest = rmax2;
+  for (int32_t w : r) {
+    c += P[w];
+    shortest = std::min(shortest, length2(P[w] - P[m]));
+  }
+  if (shortest >= rmin2)
+    return;
+  glm::vec3 d = c / static_cast<float>(v) - P[m];
+  d -= glm::dot(d, n) * n;
+  const glm::vec3 q = P[m] + d;
+  for (int k = 0; k < v; ++k) {
+    const glm::vec3 a = P[r[k]], b = P[r[(k + 1) % v]];
+    const float l2 = length2(a - q);
+    // Accept only a move that keeps edges within r_max, lengthens m's
+    // shortest edge, and turns no triangle over.
+    if (l2 > rmax2 || l2 <= shortest ||
+        glm::dot(tri_normal(P[m], a, b), tri_normal(q, a, b)) <= 0.0f)
+      return;
+  }
+  P[m] = q;
+}
+
+void fuse_pass(Surface &s, float stretch, std::vector<int32_t> &touched, StepStats &stats,
+               bool count_refused) {
+  const float rmin2 = s.params().r_min * s.params().r_min;
+  const auto &P = s.positions();
+  std::vector<EdgeLen> edges;
+  for (int32_t v = 0; v < s.num_points(); ++v)
+    for (int32_t w : s.ring(v))
+      if (v < w) {
+        const float l2 = length2(P[v] - P[w]);
+        if (l2 < rmin2)
+          edges.push_back({l2, v, w});
+      }
+  std::sort(edges.begin(), edges.end(), [](const EdgeLen &x, const EdgeLen &y) {
+    return std::tie(x.len2, x.i, x.j) < std::tie(y.len2, y.i, y.j);
+  });
+  for (const auto &e : edges) {
+    if (s.is_dead(e.i) || s.is_dead(e.j) || !s.has_edge(e.i, e.j))
+      continue;
+    if (length2(P[e.i] - P[e.j]) >= rmin2)
+      continue;
+    // Keep the boundary point so the boundary keeps its shape.
+    int32_t keep = e.i, drop = e.j;
+    if (s.is_boundary(drop) && !s.is_boundary(keep))
+      std::swap(keep, drop);
+    if (collapse_edge(s, keep, drop, stretch) == CollapseVeto::None) {
+      ++stats.fused;
+      touched.push_back(keep);
+      for (int32_t w : s.ring(keep))
+        touched.push_back(w);
+      continue;
+    }
+    // Remedy for a refused fuse: flip the short edge away when the flip is
+    // acceptable; otherwise relaxation lengthens it over the next steps.
+    if (s.left_of(e.i, e.j) >= 0 && s.right_of(e.i, e.j) >= 0 && flip_edge(s, e.i, e.j)) {
+      ++stats.flipped;
+      touched.push_back(e.i);
+      touched.push_back(e.j);
+      continue;
+    }
+    if (count_refused)
+      ++stats.refused_fuses;
+  }
+}
+
 } // namespace
 
 void resample(Surface &s, StepStats &stats) {
   const float rmax2 = s.params().r_max * s.params().r_max;
-  const float rmin2 = s.params().r_min * s.params().r_min;
   const auto &P = s.positions();
   std::vector<int32_t> touched;
   std::vector<EdgeLen> edges;
 
+  // Fuse first, letting a fuse stretch edges up to kFuseStretch x r_max so a
+  // compressed region can always fuse; the spawn pass then splits what was
+  // stretched, and a second, strict fuse pass removes the short edges those
+  // splits made where it can without stretching anything.
+  fuse_pass(s, kFuseStretch, touched, stats, false);
   // Spawn: longest first; new edges all touch new points, so later rounds
   // rescan only those.
-  std::vector<int32_t> scan;
+  std::vector<int32_t> scan, spawned;
   bool full = true;
   for (int round = 0; round < 32; ++round) {
     edges.clear();
@@ -358,6 +442,7 @@ void resample(Surface &s, StepStats &stats) {
       }
       ++stats.spawned;
       scan.push_back(m);
+      spawned.push_back(m);
       touched.push_back(m);
       for (int32_t w : s.ring(m))
         touched.push_back(w);
@@ -367,45 +452,13 @@ void resample(Surface &s, StepStats &stats) {
       break;
   }
 
-  // Fuse: shortest first.
-  edges.clear();
-  for (int32_t v = 0; v < s.num_points(); ++v)
-    for (int32_t w : s.ring(v))
-      if (v < w) {
-        const float l2 = length2(P[v] - P[w]);
-        if (l2 < rmin2)
-          edges.push_back({l2, v, w});
-      }
-  std::sort(edges.begin(), edges.end(), [](const EdgeLen &x, const EdgeLen &y) {
-    return std::tie(x.len2, x.i, x.j) < std::tie(y.len2, y.i, y.j);
-  });
-  for (const auto &e : edges) {
-    if (s.is_dead(e.i) || s.is_dead(e.j) || !s.has_edge(e.i, e.j))
-      continue;
-    if (length2(P[e.i] - P[e.j]) >= rmin2)
-      continue;
-    // Keep the boundary point so the boundary keeps its shape.
-    int32_t keep = e.i, drop = e.j;
-    if (s.is_boundary(drop) && !s.is_boundary(keep))
-      std::swap(keep, drop);
-    if (collapse_edge(s, keep, drop) == CollapseVeto::None) {
-      ++stats.fused;
-      touched.push_back(keep);
-      for (int32_t w : s.ring(keep))
-        touched.push_back(w);
-      continue;
-    }
-    // Remedy for a refused fuse: flip the short edge away when the flip is
-    // acceptable; otherwise relaxation lengthens it over the next steps.
-    if (s.left_of(e.i, e.j) >= 0 && s.right_of(e.i, e.j) >= 0 && flip_edge(s, e.i, e.j)) {
-      ++stats.flipped;
-      touched.push_back(e.i);
-      touched.push_back(e.j);
-      continue;
-    }
-    ++stats.refused_fuses;
-  }
-
+  // A midpoint spawned in an obtuse triangle lands next to the opposite
+  // corner; slide such points tangentially to their ring's centre (when that
+  // keeps every edge within r_max and no triangle turns over) before the
+  // strict fuse pass.
+  for (int32_t m : spawned)
+    centre_spawned_point(s, m);
+  fuse_pass(s, 1.0f, touched, stats, true);
   flip_around(s, touched, stats);
   s.compact();
 }

@@ -13,8 +13,9 @@
 //   approaches a point q (|q - p'| < |q - p|, with q taken both where it is
 //   and where it is about to move) that is
 //     - not locally connected and comes within `reach`, or
-//     - locally connected -- in i's 1-ring, or in its 2-ring with a normal
-//       facing the same side (n_i . n_q > 0) -- and comes within `floor`.
+//     - locally connected -- in i's 1-ring, or within three edges of i with a
+//       normal facing the same side (n_i . n_q > 0) -- and comes within
+//       `floor`.
 //   The second clause stops linked points from passing through each other
 //   under compression before resampling can fuse them.
 //
@@ -36,7 +37,7 @@ namespace velogrow {
 
 /// Per-worker scratch for controlled_move (stamp arrays), kept across calls.
 struct EvolutionScratch {
-  std::vector<std::vector<uint64_t>> marks;
+  std::vector<std::vector<uint64_t>> marks, marks2;
   uint64_t generation = 0;
 };
 

@@ -26,9 +26,10 @@ enum class CollapseVeto { None, NotAnEdge, Link, Boundary, Valence, LongEdge, Fo
 /// it alone is on the boundary), takes the average attributes, inherits j's
 /// links; j is marked dead. Guards: the link condition (the edge's only
 /// common neighbours are its opposite vertices), valences stay >= 4 inside
-/// (>= 2 on the boundary) and <= kMaxValence, no new edge longer than r_max,
-/// no triangle turns over. Returns the veto, None when the collapse happened.
-CollapseVeto collapse_edge(Surface &s, int32_t i, int32_t j);
+/// (>= 2 on the boundary) and <= kMaxValence, no new edge longer than
+/// stretch x r_max nor shorter than the fused edge, no triangle turns over. Returns the veto, None
+/// when the collapse happened.
+CollapseVeto collapse_edge(Surface &s, int32_t i, int32_t j, float stretch = 1.0f);
 
 /// Flips interior edge (i, j) to the edge between its opposite vertices, if
 /// guards pass (no such edge yet, valences stay >= 4, new length in
@@ -40,9 +41,9 @@ bool flip_edge(Surface &s, int32_t i, int32_t j);
 /// 6 (4 on the boundary).
 bool flip_improves_valence(const Surface &s, int32_t i, int32_t j);
 
-/// One resampling round: split every edge longer than r_max (longest first,
-/// repeated until none is left), collapse edges shorter than r_min (shortest
-/// first), then flip edges around the points these touched. Dead points are
+/// One resampling round: collapse edges shorter than r_min (shortest first),
+/// split every edge longer than r_max (longest first, repeated until none is
+/// left), then flip edges around the points these touched. Dead points are
 /// compacted at the end. Adds to stats.
 void resample(Surface &s, StepStats &stats);
 

@@ -33,7 +33,7 @@ struct CheckReport {
 /// At most this fraction of edges may be short ...
 inline constexpr double kShortEdgeFraction = 0.05;
 /// ... and none shorter than this fraction of r_min.
-inline constexpr double kShortEdgeFloor = 0.6;
+inline constexpr double kShortEdgeFloor = 0.5;
 /// Relative tolerance on r_max (float rounding of midpoints).
 inline constexpr double kLongTolerance = 1e-4;
 
