@@ -12,6 +12,7 @@ int64_t controlled_move(Surface &s, std::span<const glm::vec3> disp, const glm::
                         const SpatialHash &grid, float reach, float floor, float max_move,
                         int workers, EvolutionScratch &scratch, std::vector<uint8_t> &held) {
   const float floor2 = floor * floor;
+  const float far2 = (reach + max_move) * (reach + max_move);
   const int32_t n = s.num_points();
   const auto &P = s.positions();
   const auto &N = s.normals();
@@ -75,11 +76,17 @@ int64_t controlled_move(Surface &s, std::span<const glm::vec3> disp, const glm::
         return grid.for_each_near(q, reach + max_move, [&](int32_t o, const glm::vec3 &po) {
           if (o == i)
             return true;
+          const glm::vec3 d1 = po - q;
+          const float now2 = glm::dot(d1, d1);
+          // Cheap reject before touching o's other arrays: o moves at most
+          // max_move, so beyond reach + max_move it cannot come within reach.
+          if (now2 >= far2)
+            return true;
           const glm::vec3 dp = po - p;
           const float old2 = glm::dot(dp, dp);
           const glm::vec3 po2 = po + disp[static_cast<std::size_t>(o)];
-          const glm::vec3 d1 = po - q, d2 = po2 - q;
-          const float now2 = glm::dot(d1, d1), next2 = glm::dot(d2, d2);
+          const glm::vec3 d2 = po2 - q;
+          const float next2 = glm::dot(d2, d2);
           const float near2 = std::min(now2, next2);
           if (near2 >= reach2 || near2 >= old2)
             return true; // out of reach, or not approaching

@@ -10,8 +10,9 @@ struct Params {
   float r_min = 0.5f; ///< edges shorter than this are fused (thesis 4.1)
   float r_max = 1.0f; ///< edges longer than this spawn a midpoint
   float dt = 0.1f;    ///< seconds per step (thesis 3.3)
-  /// Side of a hash-grid cell; 0 means "r_max". Must be >= the reach
-  /// (evolution-control radius) so a query touches only 27 cells.
+  /// Side of a hash-grid cell; 0 (default) sizes cells per substep at 1.5x
+  /// the evolution-control query radius (fastest measured).
+  /// A set value is used as a lower bound (and as the Morton sort cell).
   float cell_size = 0.0f;
   /// Largest displacement of any point in one substep, as a fraction of
   /// r_min. A step whose fastest point would move further is split into

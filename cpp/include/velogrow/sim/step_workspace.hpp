@@ -32,6 +32,7 @@ private:
   SpatialHash grid_;
   EvolutionScratch scratch_;
   std::vector<glm::vec3> disp_, vel_disp_;
+  std::vector<float> worker_max_;
   std::vector<uint8_t> held_;
 };
 
