@@ -3,6 +3,7 @@
 #include <glm/geometric.hpp>
 
 #include "fixtures.hpp"
+#include "velogrow/core/errors.hpp"
 #include "velogrow/sim/resample.hpp"
 #include "velogrow/surface/check.hpp"
 
@@ -136,4 +137,13 @@ TEST(Resample, ResampleToDensityBringsEdgesIntoRange) {
   // chi = V - E + F = 2 for a closed genus-0 surface.
   const auto V = static_cast<int64_t>(s.num_points());
   EXPECT_EQ(V - s.num_edges() + static_cast<int64_t>(s.triangle_list().size()), 2);
+}
+
+TEST(Resample, ParamsAcceptExactRatioOfOneAndAHalf) {
+  Params p;
+  p.r_min = 0.6f;
+  p.r_max = 0.9f; // 1.5 x 0.6 rounds above 0.9 in float
+  EXPECT_NO_THROW(p.validate());
+  p.r_max = 0.85f;
+  EXPECT_THROW(p.validate(), InvalidInput);
 }

@@ -29,7 +29,8 @@ void Params::validate() const {
     bad("r_min", r_min, "it must be a positive finite length");
   if (!(r_max > 0.0f) || !std::isfinite(r_max))
     bad("r_max", r_max, "it must be a positive finite length");
-  if (!(r_max >= 1.5f * r_min))
+  // A relative tolerance, so exact pairs such as (0.6, 0.9) pass in float.
+  if (!(static_cast<double>(r_max) >= 1.5 * static_cast<double>(r_min) * (1.0 - 1e-6)))
     bad("r_max", r_max, "it must be at least 1.5 x r_min (split/fuse thresholds must not overlap)");
   if (!(dt > 0.0f) || !std::isfinite(dt))
     bad("dt", dt, "it must be a positive finite time step");

@@ -27,9 +27,10 @@ struct CheckReport {
 /// edges of one triangle joins their midpoints by an edge of half the third
 /// side, just under r_min when that side is just under r_max. A fuse the
 /// guards refuse (it would make an edge longer than r_max, fold a triangle or
-/// pinch the boundary) leaves it until relaxation lengthens it. Measured on
-/// growing spheres: at most ~4.5% of edges in a burst (the symmetric seed
-/// sphere crossing r_max everywhere at once), never below 0.71 r_min.
+/// pinch the boundary) leaves it until relaxation lengthens it. Measured:
+/// at most ~4.5% of edges in a burst (a symmetric seed sphere crossing r_max
+/// everywhere at once); shortest 0.51 r_min (inflation with a 1..3 speed
+/// field to 100k points), 0.55 r_min (a sphere squashed from both poles).
 /// At most this fraction of edges may be short ...
 inline constexpr double kShortEdgeFraction = 0.05;
 /// ... and none shorter than this fraction of r_min.
