@@ -345,21 +345,35 @@ void centre_spawned_point(Surface &s, int32_t m) {
   P[m] = q;
 }
 
+// Fuses short edges, shortest first: all of them, or (when `around` is given)
+// those touching the listed points.
 void fuse_pass(Surface &s, float stretch, std::vector<int32_t> &touched, StepStats &stats,
-               bool count_refused) {
+               bool count_refused, const std::vector<int32_t> *around = nullptr) {
   const float rmin2 = s.params().r_min * s.params().r_min;
   const auto &P = s.positions();
   std::vector<EdgeLen> edges;
-  for (int32_t v = 0; v < s.num_points(); ++v)
+  auto consider = [&](int32_t v, bool both_ways) {
     for (int32_t w : s.ring(v))
-      if (v < w) {
+      if (both_ways || v < w) {
         const float l2 = length2(P[v] - P[w]);
         if (l2 < rmin2)
-          edges.push_back({l2, v, w});
+          edges.push_back({l2, std::min(v, w), std::max(v, w)});
       }
+  };
+  if (around) {
+    for (int32_t v : *around)
+      if (!s.is_dead(v))
+        consider(v, true);
+  } else {
+    for (int32_t v = 0; v < s.num_points(); ++v)
+      consider(v, false);
+  }
   std::sort(edges.begin(), edges.end(), [](const EdgeLen &x, const EdgeLen &y) {
     return std::tie(x.len2, x.i, x.j) < std::tie(y.len2, y.i, y.j);
   });
+  edges.erase(std::unique(edges.begin(), edges.end(),
+                          [](const EdgeLen &x, const EdgeLen &y) { return x.i == y.i && x.j == y.j; }),
+              edges.end());
   for (const auto &e : edges) {
     if (s.is_dead(e.i) || s.is_dead(e.j) || !s.has_edge(e.i, e.j))
       continue;
@@ -458,7 +472,7 @@ void resample(Surface &s, StepStats &stats) {
   // strict fuse pass.
   for (int32_t m : spawned)
     centre_spawned_point(s, m);
-  fuse_pass(s, 1.0f, touched, stats, true);
+  fuse_pass(s, 1.0f, touched, stats, true, &spawned);
   flip_around(s, touched, stats);
   s.compact();
 }
