@@ -1,0 +1,128 @@
+#include "velogrow/bake/decimate.hpp"
+
+#include <OpenMesh/Tools/Decimater/DecimaterT.hh>
+#include <OpenMesh/Tools/Decimater/ModHausdorffT.hh>
+#include <OpenMesh/Tools/Decimater/ModNormalFlippingT.hh>
+#include <OpenMesh/Tools/Decimater/ModQuadricT.hh>
+
+#include <glm/vec3.hpp>
+
+#include "velogrow/bake/self_intersections.hpp"
+
+namespace velogrow {
+
+namespace {
+
+using Decimater = OpenMesh::Decimater::DecimaterT<BakeMesh>;
+
+bool same_topology(const MeshTopology &a, const MeshTopology &b) {
+  return a.boundary_loops == b.boundary_loops && a.components == b.components &&
+         a.euler == b.euler && b.nonmanifold_vertices == 0 && b.unused_vertices == 0;
+}
+
+std::vector<glm::vec3> points_of(const BakeMesh &m) {
+  std::vector<glm::vec3> p(m.n_vertices());
+  for (auto v : m.vertices()) {
+    const auto &q = m.point(v);
+    p[v.idx()] = {q[0], q[1], q[2]};
+  }
+  return p;
+}
+
+} // namespace
+
+void decimate(BakedMesh &baked, int64_t target_faces, double max_error) {
+  const BakeMesh &original = baked.mesh;
+  const MeshTopology topo0 = mesh_topology(original);
+  baked.stats.faces_before_decimation = topo0.faces;
+  const auto n = static_cast<std::size_t>(original.n_vertices());
+  std::vector<uint8_t> locked(n, 0);
+  {
+    // Intersections the bake already has are not decimation's to fix; keep
+    // them as they are so the verification below judges only new ones.
+    const auto pts = points_of(original);
+    const auto faces = baked.face_list();
+    for (const auto &pr : find_self_intersections(pts, faces))
+      for (int32_t f : pr)
+        for (int32_t v : faces[f])
+          locked[v] = 1;
+  }
+  bool lock_boundary = false;
+  for (int round = 1; round <= kDecimateMaxRounds; ++round) {
+    baked.stats.decimation_rounds = round;
+    BakeMesh m = original;
+    m.request_vertex_status();
+    m.request_edge_status();
+    m.request_halfedge_status();
+    m.request_face_status();
+    m.request_face_normals();
+    m.update_face_normals();
+    OpenMesh::VPropHandleT<int32_t> source;
+    m.add_property(source);
+    for (auto v : m.vertices()) {
+      m.property(source, v) = v.idx();
+      if (locked[v.idx()] || (lock_boundary && m.is_boundary(v)))
+        m.status(v).set_locked(true);
+    }
+    {
+      Decimater dec(m);
+      OpenMesh::Decimater::ModQuadricT<BakeMesh>::Handle quadric;
+      OpenMesh::Decimater::ModNormalFlippingT<BakeMesh>::Handle flipping;
+      OpenMesh::Decimater::ModHausdorffT<BakeMesh>::Handle hausdorff;
+      dec.add(quadric);
+      dec.module(quadric).unset_max_err();
+      dec.add(flipping);
+      dec.module(flipping).set_max_normal_deviation(kDecimateMaxNormalDeviation);
+      if (max_error > 0.0) {
+        dec.add(hausdorff);
+        dec.module(hausdorff).set_tolerance(static_cast<float>(max_error));
+      }
+      dec.initialize();
+      if (target_faces > 0)
+        dec.decimate_to_faces(0, static_cast<std::size_t>(target_faces));
+      else
+        dec.decimate();
+    }
+    m.garbage_collection();
+    const MeshTopology topo = mesh_topology(m);
+    if (!same_topology(topo0, topo)) {
+      lock_boundary = true;
+      continue;
+    }
+    BakedMesh trial;
+    trial.mesh = m;
+    const auto faces = trial.face_list();
+    const auto hits = find_self_intersections(points_of(m), faces);
+    if (hits.empty()) {
+      baked.point_index.assign(m.n_vertices(), 0);
+      for (auto v : m.vertices())
+        baked.point_index[v.idx()] = m.property(source, v);
+      m.remove_property(source);
+      m.release_face_normals();
+      m.release_face_status();
+      m.release_halfedge_status();
+      m.release_edge_status();
+      m.release_vertex_status();
+      baked.mesh = std::move(m);
+      int64_t count = 0;
+      for (uint8_t l : locked)
+        count += l;
+      baked.stats.locked_points = count;
+      return;
+    }
+    // Keep the undecimated faces around each intersection next time: lock
+    // the intersecting faces' points and the original one-ring of each.
+    for (const auto &pr : hits)
+      for (int32_t f : pr)
+        for (int32_t v : faces[f]) {
+          const auto vh = original.vertex_handle(
+              static_cast<unsigned>(m.property(source, m.vertex_handle(static_cast<unsigned>(v)))));
+          locked[vh.idx()] = 1;
+          for (auto w : original.vv_range(vh))
+            locked[w.idx()] = 1;
+        }
+  }
+  baked.stats.decimation_undone = true;
+}
+
+} // namespace velogrow

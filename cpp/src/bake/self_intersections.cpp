@@ -1,0 +1,199 @@
+#include "velogrow/bake/self_intersections.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <glm/common.hpp>
+#include <glm/geometric.hpp>
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+
+namespace velogrow {
+
+namespace {
+
+using D3 = glm::dvec3;
+
+double orient(const D3 &a, const D3 &b, const D3 &c, const D3 &d) {
+  return glm::dot(glm::cross(b - a, c - a), d - a);
+}
+
+int sgn(double x) {
+  return (x > 0.0) - (x < 0.0);
+}
+
+double orient2(const glm::dvec2 &a, const glm::dvec2 &b, const glm::dvec2 &c) {
+  return (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
+}
+
+bool on_segment2(const glm::dvec2 &p, const glm::dvec2 &q, const glm::dvec2 &r) {
+  return std::min(p.x, q.x) <= r.x && r.x <= std::max(p.x, q.x) && std::min(p.y, q.y) <= r.y &&
+         r.y <= std::max(p.y, q.y);
+}
+
+bool segments_meet2(const glm::dvec2 &p, const glm::dvec2 &q, const glm::dvec2 &a,
+                    const glm::dvec2 &b) {
+  const int o1 = sgn(orient2(p, q, a)), o2 = sgn(orient2(p, q, b));
+  const int o3 = sgn(orient2(a, b, p)), o4 = sgn(orient2(a, b, q));
+  if (o1 * o2 < 0 && o3 * o4 < 0)
+    return true;
+  return (o1 == 0 && on_segment2(p, q, a)) || (o2 == 0 && on_segment2(p, q, b)) ||
+         (o3 == 0 && on_segment2(a, b, p)) || (o4 == 0 && on_segment2(a, b, q));
+}
+
+bool in_triangle2(const glm::dvec2 &p, const glm::dvec2 &a, const glm::dvec2 &b,
+                  const glm::dvec2 &c) {
+  const int s1 = sgn(orient2(a, b, p)), s2 = sgn(orient2(b, c, p)), s3 = sgn(orient2(c, a, p));
+  return (s1 >= 0 && s2 >= 0 && s3 >= 0) || (s1 <= 0 && s2 <= 0 && s3 <= 0);
+}
+
+// Closed segment p-q against closed triangle a-b-c.
+bool segment_meets_triangle(const D3 &p, const D3 &q, const D3 &a, const D3 &b, const D3 &c) {
+  const int sp = sgn(orient(a, b, c, p)), sq = sgn(orient(a, b, c, q));
+  if (sp * sq > 0)
+    return false;
+  if (sp == 0 && sq == 0) {
+    // Coplanar: drop the normal's largest axis and test in 2D.
+    const D3 n = glm::abs(glm::cross(b - a, c - a));
+    const int ax = n.x >= n.y && n.x >= n.z ? 0 : (n.y >= n.z ? 1 : 2);
+    auto pr = [ax](const D3 &v) {
+      return ax == 0 ? glm::dvec2(v.y, v.z)
+                     : (ax == 1 ? glm::dvec2(v.x, v.z) : glm::dvec2(v.x, v.y));
+    };
+    const auto P = pr(p), Q = pr(q), A = pr(a), B = pr(b), C = pr(c);
+    return in_triangle2(P, A, B, C) || in_triangle2(Q, A, B, C) || segments_meet2(P, Q, A, B) ||
+           segments_meet2(P, Q, B, C) || segments_meet2(P, Q, C, A);
+  }
+  const int s1 = sgn(orient(p, q, a, b)), s2 = sgn(orient(p, q, b, c)),
+            s3 = sgn(orient(p, q, c, a));
+  return (s1 >= 0 && s2 >= 0 && s3 >= 0) || (s1 <= 0 && s2 <= 0 && s3 <= 0);
+}
+
+bool triangles_meet(const D3 t[3], const D3 u[3]) {
+  for (int k = 0; k < 3; ++k)
+    if (segment_meets_triangle(t[k], t[(k + 1) % 3], u[0], u[1], u[2]) ||
+        segment_meets_triangle(u[k], u[(k + 1) % 3], t[0], t[1], t[2]))
+      return true;
+  return false;
+}
+
+bool faces_intersect(std::span<const glm::vec3> P, const std::array<int32_t, 3> &f,
+                     const std::array<int32_t, 3> &g) {
+  int shared = 0, fi[3], gi[3];
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b)
+      if (f[a] == g[b]) {
+        fi[shared] = a;
+        gi[shared] = b;
+        ++shared;
+      }
+  D3 t[3], u[3];
+  for (int k = 0; k < 3; ++k) {
+    t[k] = D3(P[f[k]]);
+    u[k] = D3(P[g[k]]);
+  }
+  if (shared == 3)
+    return true;
+  if (shared == 2) {
+    const int fo = 3 - fi[0] - fi[1], go = 3 - gi[0] - gi[1];
+    const D3 &a = t[fi[0]], &b = t[fi[1]];
+    if (orient(a, b, t[fo], u[go]) != 0.0)
+      return false;
+    // Coplanar: they overlap when the third points are on the same side of a-b.
+    const D3 n = glm::cross(b - a, t[fo] - a);
+    return glm::dot(glm::cross(b - a, u[go] - a), n) > 0.0;
+  }
+  if (shared == 1) {
+    const D3 &pf1 = t[(fi[0] + 1) % 3], &pf2 = t[(fi[0] + 2) % 3];
+    const D3 &pg1 = u[(gi[0] + 1) % 3], &pg2 = u[(gi[0] + 2) % 3];
+    return segment_meets_triangle(pf1, pf2, u[0], u[1], u[2]) ||
+           segment_meets_triangle(pg1, pg2, t[0], t[1], t[2]);
+  }
+  return triangles_meet(t, u);
+}
+
+struct Box {
+  glm::vec3 lo, hi;
+};
+
+} // namespace
+
+std::vector<std::array<int32_t, 2>>
+find_self_intersections(std::span<const glm::vec3> points,
+                        std::span<const std::array<int32_t, 3>> faces, std::size_t max_pairs) {
+  std::vector<std::array<int32_t, 2>> out;
+  const auto nf = static_cast<int32_t>(faces.size());
+  if (nf < 2)
+    return out;
+  std::vector<Box> box(static_cast<std::size_t>(nf));
+  double extent = 0.0;
+  for (int32_t i = 0; i < nf; ++i) {
+    const auto &f = faces[i];
+    box[i].lo = glm::min(points[f[0]], glm::min(points[f[1]], points[f[2]]));
+    box[i].hi = glm::max(points[f[0]], glm::max(points[f[1]], points[f[2]]));
+    const glm::vec3 d = box[i].hi - box[i].lo;
+    extent += std::max(d.x, std::max(d.y, d.z));
+  }
+  // Cells about the size of a face keep a face in a few cells and a cell's
+  // faces few.
+  const double cell = std::max(extent / nf, 1e-12);
+  glm::dvec3 origin(box[0].lo);
+  for (const auto &b : box)
+    origin = glm::min(origin, glm::dvec3(b.lo));
+  auto cell_of = [&](float x, double o) {
+    return static_cast<int64_t>(std::floor((x - o) / cell));
+  };
+  auto key = [](int64_t x, int64_t y, int64_t z) {
+    return static_cast<uint64_t>(x) * 73856093u ^ static_cast<uint64_t>(y) * 19349663u ^
+           static_cast<uint64_t>(z) * 83492791u;
+  };
+  struct Entry {
+    uint64_t key;
+    int64_t x, y, z;
+    int32_t face;
+  };
+  std::vector<Entry> entries;
+  entries.reserve(static_cast<std::size_t>(nf) * 4);
+  for (int32_t i = 0; i < nf; ++i) {
+    const int64_t x0 = cell_of(box[i].lo.x, origin.x), x1 = cell_of(box[i].hi.x, origin.x);
+    const int64_t y0 = cell_of(box[i].lo.y, origin.y), y1 = cell_of(box[i].hi.y, origin.y);
+    const int64_t z0 = cell_of(box[i].lo.z, origin.z), z1 = cell_of(box[i].hi.z, origin.z);
+    for (int64_t x = x0; x <= x1; ++x)
+      for (int64_t y = y0; y <= y1; ++y)
+        for (int64_t z = z0; z <= z1; ++z)
+          entries.push_back({key(x, y, z), x, y, z, i});
+  }
+  std::sort(entries.begin(), entries.end(), [](const Entry &a, const Entry &b) {
+    return a.key != b.key ? a.key < b.key : a.face < b.face;
+  });
+  for (std::size_t s = 0; s < entries.size();) {
+    std::size_t e = s;
+    while (e < entries.size() && entries[e].key == entries[s].key)
+      ++e;
+    for (std::size_t a = s; a < e; ++a)
+      for (std::size_t b = a + 1; b < e; ++b) {
+        const Entry &A = entries[a], &B = entries[b];
+        if (A.x != B.x || A.y != B.y || A.z != B.z)
+          continue; // hash collision of two cells
+        const Box &ba = box[A.face], &bb = box[B.face];
+        if (ba.hi.x < bb.lo.x || bb.hi.x < ba.lo.x || ba.hi.y < bb.lo.y || bb.hi.y < ba.lo.y ||
+            ba.hi.z < bb.lo.z || bb.hi.z < ba.lo.z)
+          continue;
+        // Test a pair once: in the cell holding the low corner of the boxes' overlap.
+        const glm::vec3 lo = glm::max(ba.lo, bb.lo);
+        if (cell_of(lo.x, origin.x) != A.x || cell_of(lo.y, origin.y) != A.y ||
+            cell_of(lo.z, origin.z) != A.z)
+          continue;
+        if (faces_intersect(points, faces[A.face], faces[B.face])) {
+          out.push_back({std::min(A.face, B.face), std::max(A.face, B.face)});
+          if (out.size() >= max_pairs)
+            return out;
+        }
+      }
+    s = e;
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+} // namespace velogrow

@@ -1,0 +1,170 @@
+"""Baking: Surface.to_mesh, the Mesh arrays and stats, decimation, saving, errors."""
+
+import numpy as np
+import pytest
+
+import velogrow as vg
+
+
+def edge_face_counts(faces):
+    """Directed half-edge set and undirected edge -> face count."""
+    directed = set()
+    counts = {}
+    for f in faces.tolist():
+        for k in range(3):
+            a, b = f[k], f[(k + 1) % 3]
+            assert (a, b) not in directed, "inconsistent orientation"
+            directed.add((a, b))
+            key = (min(a, b), max(a, b))
+            counts[key] = counts.get(key, 0) + 1
+    return directed, counts
+
+
+def assert_watertight(mesh, closed, euler):
+    v, f = mesh.vertices, mesh.faces
+    assert v.dtype == np.float32 and v.shape[1] == 3
+    assert f.dtype == np.int32 and f.shape[1] == 3
+    assert np.array_equal(np.unique(f), np.arange(len(v))), "every vertex used"
+    _, counts = edge_face_counts(f)
+    assert set(counts.values()) <= {1, 2}
+    if closed:
+        assert set(counts.values()) == {2}
+        a, b, c = v[f[:, 0]].astype(np.float64), v[f[:, 1]], v[f[:, 2]]
+        volume = np.einsum("ij,ij->i", a, np.cross(b, c)).sum() / 6.0
+        assert volume > 0.0
+    assert len(v) - len(counts) + len(f) == euler
+    assert mesh.stats["euler_characteristic"] == euler
+    assert mesh.stats["faces"] == len(f)
+
+
+def canonical(faces):
+    """Faces as a sorted list, each rotated to start at its smallest index."""
+    return sorted(tuple(np.roll(t, -int(np.argmin(t)))) for t in faces.tolist())
+
+
+def grown_sphere():
+    s = vg.Surface.sphere(4.0)
+    for _ in range(20):
+        s.velocities = s.normals * 2.0
+        s.step()
+    return s
+
+
+@pytest.mark.parametrize("method", ["triangulation", "outermost"])
+def test_sphere_and_disc_are_watertight(method):
+    s = vg.Surface.sphere(5.0)
+    m = s.to_mesh(method=method)
+    assert isinstance(m, vg.Mesh)
+    assert_watertight(m, closed=True, euler=2)
+    assert m.stats["method"] == method
+    assert m.stats["boundary_loops"] == 0
+    assert m.stats["non_edge_faces"] == 0
+    np.testing.assert_array_equal(m.vertices, s.positions)
+    d = vg.Surface.disc(4.0).to_mesh(method=method)
+    assert_watertight(d, closed=False, euler=1)
+    assert d.stats["boundary_loops"] == 1
+
+
+def test_grown_sphere_both_methods_agree():
+    s = grown_sphere()
+    a = s.to_mesh()
+    b = s.to_mesh(method="outermost", check_intersections=True)
+    assert_watertight(a, True, 2)
+    assert_watertight(b, True, 2)
+    assert b.stats["self_intersections"] == 0
+    assert b.stats["repairs"] == b.stats["removed_faces"] + b.stats["flipped_faces"] + b.stats[
+        "filled_faces"
+    ]
+    assert canonical(a.faces) == canonical(b.faces)
+    assert a.stats["time_ms"] >= 0.0
+
+
+def test_attributes_follow_points():
+    s = vg.Surface.sphere(4.0)
+    colors = np.zeros((s.num_points, 3), np.float32)
+    colors[:, 0] = 1.0
+    colors[:, 1] = np.linspace(0.0, 1.0, s.num_points)
+    s.colors = colors
+    m = s.to_mesh()
+    np.testing.assert_array_equal(m.normals, s.normals)
+    np.testing.assert_array_equal(m.uvs, s.uvs)
+    np.testing.assert_allclose(m.colors, colors, atol=0.5 / 255 + 1e-6)
+    assert m.colors.dtype == np.float32
+    np.testing.assert_array_equal(m.point_indices, np.arange(s.num_points))
+    f = s.to_mesh(normals="faces")
+    np.testing.assert_allclose(np.linalg.norm(f.normals, axis=1), 1.0, atol=1e-5)
+    radial = f.vertices / np.linalg.norm(f.vertices, axis=1, keepdims=True)
+    assert np.all(np.einsum("ij,ij->i", radial, f.normals) > 0.95)
+
+
+def test_views_are_read_only_and_outlive_the_mesh():
+    m = vg.Surface.sphere(3.0).to_mesh()
+    v = m.vertices
+    assert np.shares_memory(v, m.vertices)
+    with pytest.raises(ValueError):
+        v[0, 0] = 1.0
+    expected = v.copy()
+    del m
+    np.testing.assert_array_equal(v, expected)
+
+
+def test_decimate_to_face_count_and_error():
+    s = grown_sphere()
+    full = s.to_mesh()
+    target = len(full.faces) // 5
+    m = s.to_mesh(decimate=target, check_intersections=True)
+    assert len(m.faces) <= target + 2
+    assert_watertight(m, True, 2)
+    assert m.stats["faces_before_decimation"] == len(full.faces)
+    assert m.stats["self_intersections"] == 0
+    assert not m.stats["decimation_undone"]
+    # Surviving vertices are surface points.
+    np.testing.assert_array_equal(m.vertices, s.positions[m.point_indices])
+    flat = vg.Surface.plane(16.0, 16.0).to_mesh(decimate=1e-3)
+    assert_watertight(flat, False, 1)
+    assert flat.stats["boundary_loops"] == 1
+    assert len(flat.faces) * 4 < flat.stats["faces_before_decimation"]
+
+
+@pytest.mark.parametrize("ext", [".obj", ".ply", ".off", ".stl"])
+def test_save_formats(tmp_path, ext):
+    m = vg.Surface.sphere(3.0).to_mesh()
+    path = tmp_path / ("mesh" + ext)
+    m.save(path)
+    assert path.stat().st_size > 0
+    if ext == ".obj":
+        text = path.read_text()
+        assert text.count("\nf ") + text.startswith("f ") == len(m.faces)
+        assert text.count("\nv ") == len(m.vertices)
+        assert "vt " in text and "vn " in text
+
+
+def test_bad_input_raises():
+    with pytest.raises(vg.InvalidInputError, match="method"):
+        vg.Surface.sphere(3.0).to_mesh(method="delaunay")
+    with pytest.raises(vg.InvalidInputError, match="normals"):
+        vg.Surface.sphere(3.0).to_mesh(normals="vertex")
+    with pytest.raises(vg.InvalidInputError):
+        vg.Surface.sphere(3.0).to_mesh(decimate=0)
+    with pytest.raises(vg.InvalidInputError):
+        vg.Surface.sphere(3.0).to_mesh(decimate=-0.5)
+    with pytest.raises(vg.InvalidTypeError):
+        vg.Surface.sphere(3.0).to_mesh(decimate="half")
+    with pytest.raises(vg.InvalidTypeError):
+        vg.Surface.sphere(3.0).to_mesh(decimate=True)
+    s = vg.Surface.sphere(3.0)
+    pos = s.positions.copy()
+    pos[1] = pos[0]  # a zero-length edge or worse: invariants fail
+    s.positions = pos
+    with pytest.raises(vg.InvalidInputError, match="invariants"):
+        s.to_mesh()
+
+
+def test_save_errors(tmp_path):
+    m = vg.Surface.sphere(3.0).to_mesh()
+    with pytest.raises(vg.InvalidInputError, match=".xyz"):
+        m.save(tmp_path / "mesh.xyz")
+    with pytest.raises(vg.FileIOError):
+        m.save(tmp_path / "missing" / "mesh.obj")
+    with pytest.raises(OSError):
+        m.save(tmp_path / "missing" / "mesh.ply")
