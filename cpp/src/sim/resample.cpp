@@ -371,9 +371,10 @@ void fuse_pass(Surface &s, float stretch, std::vector<int32_t> &touched, StepSta
   std::sort(edges.begin(), edges.end(), [](const EdgeLen &x, const EdgeLen &y) {
     return std::tie(x.len2, x.i, x.j) < std::tie(y.len2, y.i, y.j);
   });
-  edges.erase(std::unique(edges.begin(), edges.end(),
-                          [](const EdgeLen &x, const EdgeLen &y) { return x.i == y.i && x.j == y.j; }),
-              edges.end());
+  edges.erase(
+      std::unique(edges.begin(), edges.end(),
+                  [](const EdgeLen &x, const EdgeLen &y) { return x.i == y.i && x.j == y.j; }),
+      edges.end());
   for (const auto &e : edges) {
     if (s.is_dead(e.i) || s.is_dead(e.j) || !s.has_edge(e.i, e.j))
       continue;
