@@ -26,6 +26,8 @@ from ._core import (
     VelogrowError,
 )
 
+from . import ops  # noqa: E402  (needs _core loaded)
+
 __version__ = _core.__version__
 
 __all__ = [
@@ -41,4 +43,5 @@ __all__ = [
     "Surface",
     "VelogrowError",
     "__version__",
+    "ops",
 ]

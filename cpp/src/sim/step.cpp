@@ -89,6 +89,7 @@ void StepWorkspace::recompute_normals(Surface &s, int workers) {
 }
 
 StepStats StepWorkspace::advance(Surface &s) {
+  s.run_active_operators(s.params().dt);
   const auto t0 = Clock::now();
   StepStats st;
   st.steps = 1;

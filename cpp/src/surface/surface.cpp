@@ -8,6 +8,7 @@
 #include <glm/geometric.hpp>
 
 #include "velogrow/core/errors.hpp"
+#include "velogrow/ops/active.hpp"
 #include "velogrow/sim/step_workspace.hpp"
 
 namespace velogrow {
@@ -80,7 +81,11 @@ Surface::Surface(const Surface &o)
     : params_(o.params_), time_(o.time_), steps_(o.steps_),
       initial_components_(o.initial_components_), appended_(o.appended_), pos_(o.pos_),
       nrm_(o.nrm_), vel_(o.vel_), col_(o.col_), uv_(o.uv_), ring_(o.ring_), val_(o.val_),
-      bnd_(o.bnd_), dead_(o.dead_), fch_(o.fch_), ich_(o.ich_) {}
+      bnd_(o.bnd_), dead_(o.dead_), fch_(o.fch_), ich_(o.ich_) {
+  // A copy runs its own operators: clones with the same state.
+  for (const auto &op : o.active_)
+    active_.push_back(op->clone());
+}
 Surface &Surface::operator=(const Surface &o) {
   if (this != &o) {
     Surface tmp(o);

@@ -28,6 +28,7 @@ namespace velogrow {
 inline constexpr int kMaxValence = 16;
 
 class StepWorkspace;
+class ActiveOperator; // velogrow/ops/active.hpp
 
 class Surface {
 public:
@@ -138,6 +139,15 @@ public:
   /// Advances n steps (thesis 3.3 + 4.1 + 4.2, with substeps). Deterministic.
   StepStats step(int n = 1);
 
+  // --- active operators (velogrow/ops/active.hpp) -------------------------
+  /// Operators that stay attached and update velocities at the start of
+  /// every step, in order; their per-point state lives in channels.
+  std::vector<std::shared_ptr<ActiveOperator>> &active_operators() { return active_; }
+  const std::vector<std::shared_ptr<ActiveOperator>> &active_operators() const { return active_; }
+  /// Runs every active operator for one step of dt and removes those that
+  /// finished (called by step(); defined in ops/active.cpp).
+  void run_active_operators(float dt);
+
 private:
   void resize_points(std::size_t n);
   void move_point(int32_t src, int32_t dst);
@@ -156,6 +166,7 @@ private:
   std::map<std::string, Array<int32_t>> ich_;
 
   std::unique_ptr<StepWorkspace> work_;
+  std::vector<std::shared_ptr<ActiveOperator>> active_;
   friend class StepWorkspace;
 };
 

@@ -1,0 +1,130 @@
+#include "velogrow/ops/active.hpp"
+
+#include <algorithm>
+
+#include "velogrow/core/errors.hpp"
+
+namespace velogrow {
+
+namespace {
+const char *const kDv[3] = {".dvx", ".dvy", ".dvz"};
+
+bool name_in_use(const Surface &s, const std::string &name) {
+  for (const auto &op : s.active_operators())
+    if (op->name() == name)
+      return true;
+  for (const auto &[ch, arr] : s.float_channels())
+    if (ch == name || ch.rfind(name + ".", 0) == 0)
+      return true;
+  for (const auto &[ch, arr] : s.int_channels())
+    if (ch == name || ch.rfind(name + ".", 0) == 0)
+      return true;
+  return false;
+}
+} // namespace
+
+void ActiveOperator::on_attach(Surface &, const std::string &name) {
+  name_ = name;
+}
+
+void ActiveOperator::advance(Surface &s, float dt) {
+  update(s, dt);
+  elapsed_ += static_cast<double>(dt);
+}
+
+void ActiveOperator::finish(Surface &) {}
+
+void FieldOperator::on_attach(Surface &s, const std::string &name) {
+  ActiveOperator::on_attach(s, name);
+  check_mask(s, members_);
+  auto &m = s.int_channel(name);
+  for (int32_t i = 0; i < s.num_points(); ++i)
+    m[i] = in_mask(members_, i) ? 1 : 0;
+  members_.clear();
+  for (const char *suffix : kDv)
+    s.float_channel(name + suffix);
+}
+
+void FieldOperator::update(Surface &s, float dt) {
+  prepare(s, dt);
+  auto &V = s.velocities();
+  const auto &m = s.int_channel(members_channel());
+  Array<float> *dv[3];
+  for (int k = 0; k < 3; ++k)
+    dv[k] = &s.float_channel(name() + kDv[k]);
+  for (int32_t i = 0; i < s.num_points(); ++i) {
+    const glm::vec3 last((*dv[0])[i], (*dv[1])[i], (*dv[2])[i]);
+    const glm::vec3 base = V[i] - last;
+    const glm::vec3 c = m[i] ? contribution(s, i, base) : glm::vec3(0.0f);
+    V[i] = base + c;
+    for (int k = 0; k < 3; ++k)
+      (*dv[k])[i] = c[k];
+  }
+}
+
+void FieldOperator::finish(Surface &s) {
+  auto &V = s.velocities();
+  for (int k = 0; k < 3; ++k) {
+    const std::string ch = name() + kDv[k];
+    if (!s.float_channels().count(ch))
+      continue;
+    const auto &dv = s.float_channel(ch);
+    for (int32_t i = 0; i < s.num_points(); ++i)
+      V[i][k] -= dv[i];
+    s.remove_channel(ch);
+  }
+}
+
+std::string attach_active(Surface &s, std::shared_ptr<ActiveOperator> op) {
+  if (!op)
+    throw InvalidInput("attach_active: no operator given");
+  std::string name;
+  for (int k = 1;; ++k) {
+    name = op->kind() + std::to_string(k);
+    if (!name_in_use(s, name))
+      break;
+  }
+  op->on_attach(s, name);
+  s.active_operators().push_back(std::move(op));
+  return name;
+}
+
+void detach_active(Surface &s, const std::string &name) {
+  auto &ops = s.active_operators();
+  if (name.empty()) {
+    for (auto &op : ops)
+      op->finish(s);
+    ops.clear();
+    return;
+  }
+  auto it =
+      std::find_if(ops.begin(), ops.end(), [&](const auto &op) { return op->name() == name; });
+  if (it == ops.end())
+    throw InvalidInput("no active operator named '" + name + "' is attached");
+  (*it)->finish(s);
+  ops.erase(it);
+}
+
+std::vector<std::string> active_names(const Surface &s) {
+  std::vector<std::string> out;
+  for (const auto &op : s.active_operators())
+    out.push_back(op->name());
+  return out;
+}
+
+void Surface::run_active_operators(float dt) {
+  auto &ops = active_;
+  for (std::size_t k = 0; k < ops.size();) {
+    // Hold a reference: finish() may not remove it, but erase below does.
+    std::shared_ptr<ActiveOperator> op = ops[k];
+    if (op->finished()) {
+      op->finish(*this);
+      ops.erase(ops.begin() + static_cast<std::ptrdiff_t>(k));
+      continue;
+    }
+    op->advance(*this, dt);
+    ++k;
+  }
+}
+
+} // namespace velogrow
