@@ -86,6 +86,4 @@ void detach_active(Surface &s, const std::string &name = "");
 /// Names of the attached active operators, in run order.
 std::vector<std::string> active_names(const Surface &s);
 
-
-
 } // namespace velogrow
