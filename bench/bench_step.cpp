@@ -2,7 +2,7 @@
 // at ~10k, ~100k and ~1M points, single thread and all cores, with the share
 // of each phase and the invariants' tolerated sets. Not a test: it prints.
 //
-//   ./dev bench            (or build/bench_step [--quick])
+//   ./dev bench            (or build/bench_step [--quick] [--direct])
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -29,7 +29,11 @@ void set_inflation(Surface &s) {
   }
 }
 
-Surface grow_to(int32_t target, const Params &p) {
+Surface grow_to(int32_t target, const Params &p, bool direct) {
+  // --direct: a seed sphere of the target size (seconds instead of minutes
+  // of growth; its points are in construction order, not Morton order).
+  if (direct)
+    return make_sphere(std::sqrt(static_cast<float>(target) / 26.0f), p);
   Surface s = make_sphere(6.0f, p);
   while (s.num_points() < target) {
     set_inflation(s);
@@ -38,10 +42,10 @@ Surface grow_to(int32_t target, const Params &p) {
   return s;
 }
 
-void measure_at(int32_t target, int threads, int steps) {
+void measure_at(int32_t target, int threads, int steps, bool direct) {
   Params p;
   p.threads = threads;
-  Surface s = grow_to(target, p);
+  Surface s = grow_to(target, p, direct);
   StepStats total;
   int64_t point_steps = 0;
   for (int k = 0; k < steps; ++k) {
@@ -67,12 +71,16 @@ void measure_at(int32_t target, int threads, int steps) {
 } // namespace
 
 int main(int argc, char **argv) {
-  const bool quick = argc > 1 && std::strcmp(argv[1], "--quick") == 0;
+  bool quick = false, direct = false;
+  for (int a = 1; a < argc; ++a) {
+    quick |= std::strcmp(argv[a], "--quick") == 0;
+    direct |= std::strcmp(argv[a], "--direct") == 0;
+  }
   std::vector<int32_t> sizes = {10'000, 100'000};
   if (!quick)
     sizes.push_back(1'000'000);
   for (int32_t n : sizes)
     for (int threads : {1, 2})
-      measure_at(n, threads, n >= 1'000'000 ? 5 : 20);
+      measure_at(n, threads, n >= 1'000'000 ? 5 : 20, direct);
   return 0;
 }
