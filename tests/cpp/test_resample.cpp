@@ -98,12 +98,29 @@ TEST(Resample, ThresholdsSpawnAboveRmaxAndFuseBelowRmin) {
   }
 }
 
-TEST(Resample, CollapseRefusesLinkConditionViolation) {
-  // In an octahedron every edge's endpoints share exactly its two opposite
-  // vertices, but the valence guard (>= 4) refuses any collapse.
+TEST(Resample, CollapseKeepsAClosedSurfaceDownToATetrahedron) {
+  // Fusing an octahedron's edges keeps a closed 2-manifold (chi = 2) until
+  // a tetrahedron is left, whose collapses the valence guard (>= 3) refuses.
   Surface s = octahedron(0.3f);
-  EXPECT_EQ(collapse_edge(s, 0, 2), CollapseVeto::Valence);
+  for (auto &p : s.positions())
+    p.z *= 2.0f; // poles far, so a fuse never makes an edge shorter than it removes
   EXPECT_EQ(collapse_edge(s, 0, 1), CollapseVeto::NotAnEdge);
+  ASSERT_EQ(collapse_edge(s, 0, 2), CollapseVeto::None);
+  s.compact();
+  ASSERT_EQ(s.num_points(), 5);
+  EXPECT_EQ(s.num_points() - s.num_edges() + static_cast<int64_t>(s.triangle_list().size()), 2);
+  // Still an oriented 2-manifold: its triangles rebuild a surface.
+  const auto tris = s.triangle_list();
+  std::vector<glm::vec3> pts(s.positions().begin(), s.positions().end());
+  EXPECT_NO_THROW(Surface::from_triangles(pts, tris, Params{}));
+  for (int32_t i = 0; i < s.num_points(); ++i)
+    EXPECT_GE(s.valence(i), 3);
+  // A tetrahedron cannot lose a point: every collapse would leave valence 2.
+  std::vector<glm::vec3> v = {{0, 0, 0}, {0.7f, 0, 0}, {0, 0.7f, 0}, {0, 0, 0.7f}};
+  std::vector<std::array<int32_t, 3>> f = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};
+  Surface t = Surface::from_triangles(v, f, Params{});
+  for (const auto &e : t.edge_list())
+    EXPECT_EQ(collapse_edge(t, e[0], e[1]), CollapseVeto::Valence);
 }
 
 TEST(Resample, FlipMovesEdgeToOppositeVertices) {

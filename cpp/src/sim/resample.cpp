@@ -16,7 +16,7 @@ namespace {
 constexpr float kFuseStretch = 1.5f;
 
 inline int min_valence(const Surface &s, int32_t v) {
-  return s.is_boundary(v) ? 2 : 4;
+  return s.is_boundary(v) ? 2 : 3;
 }
 
 void ring_insert_after(Surface &s, int32_t v, int pos, int32_t x) {
@@ -391,8 +391,20 @@ void fuse_pass(Surface &s, float stretch, std::vector<int32_t> &touched, StepSta
         touched.push_back(w);
       continue;
     }
-    // Remedy for a refused fuse: flip the short edge away when the flip is
-    // acceptable; otherwise relaxation lengthens it over the next steps.
+    // Remedies for a refused fuse. A valence-3 point opposite the edge (a
+    // thin tip, where the link condition fails) is removed into an endpoint
+    // first; else flip the short edge away when the flip is acceptable;
+    // otherwise relaxation lengthens it over the next steps.
+    bool removed_tip = false;
+    for (int32_t v : {s.left_of(e.i, e.j), s.right_of(e.i, e.j)})
+      if (!removed_tip && v >= 0 && !s.is_boundary(v) && s.valence(v) == 3 &&
+          collapse_edge(s, keep, v, stretch) == CollapseVeto::None) {
+        ++stats.fused;
+        touched.push_back(keep);
+        removed_tip = true;
+      }
+    if (removed_tip)
+      continue;
     if (s.left_of(e.i, e.j) >= 0 && s.right_of(e.i, e.j) >= 0 && flip_edge(s, e.i, e.j)) {
       ++stats.flipped;
       touched.push_back(e.i);

@@ -25,7 +25,7 @@ enum class CollapseVeto { None, NotAnEdge, Link, Boundary, Valence, LongEdge, Fo
 /// Fuses j into i (thesis "fuse"): i moves to the midpoint (or stays, when
 /// it alone is on the boundary), takes the average attributes, inherits j's
 /// links; j is marked dead. Guards: the link condition (the edge's only
-/// common neighbours are its opposite vertices), valences stay >= 4 inside
+/// common neighbours are its opposite vertices), valences stay >= 3 inside
 /// (>= 2 on the boundary) and <= kMaxValence, no new edge longer than
 /// stretch x r_max nor shorter than the fused edge, no triangle turns over. Returns the veto, None
 /// when the collapse happened.
