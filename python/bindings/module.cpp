@@ -10,6 +10,7 @@ void bind_surface(py::module_ &m);
 void bind_io(py::module_ &m);
 void bind_ops(py::module_ &m);
 void bind_bake(py::module_ &m);
+void bind_petri(py::module_ &m);
 } // namespace velogrow::py_bind
 
 PYBIND11_MODULE(_core, m) {
@@ -21,4 +22,5 @@ PYBIND11_MODULE(_core, m) {
   velogrow::py_bind::bind_io(m);
   velogrow::py_bind::bind_ops(m);
   velogrow::py_bind::bind_bake(m);
+  velogrow::py_bind::bind_petri(m);
 }

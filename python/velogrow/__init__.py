@@ -26,7 +26,8 @@ from ._core import (
     VelogrowError,
 )
 
-from . import ops  # noqa: E402  (needs _core loaded)
+from . import ops, petri, recipes  # noqa: E402  (need _core loaded)
+from .petri import PetriNet  # noqa: E402
 
 __version__ = _core.__version__
 
@@ -43,5 +44,8 @@ __all__ = [
     "Surface",
     "VelogrowError",
     "__version__",
+    "PetriNet",
     "ops",
+    "petri",
+    "recipes",
 ]

@@ -1,0 +1,117 @@
+"""velogrow.petri: operator-applying Petri nets (thesis 5.2)."""
+
+import json
+
+import numpy as np
+import pytest
+
+import velogrow as vg
+from velogrow.petri import PetriNet, run
+
+
+def tower(steps=3):
+    return {
+        "name": "tower",
+        "places": [
+            {"name": "S1", "initial": True},
+            {"name": "S2", "on_enter": [{"op": "select_plane_radius",
+                                         "params": {"center": [0, 0, 6], "radius": 2.0, "depth": 1.0,
+                                                    "channel": "tower"}}]},
+            {"name": "S3", "on_enter": [{"op": "inflate", "params": {"mask": "tower"}}]},
+            {"name": "S4", "on_enter": [{"op": "erase"}]},
+        ],
+        "transitions": [
+            {"name": "T1", "from": "S1", "to": "S2"},
+            {"name": "T2", "from": "S2", "to": "S3"},
+            {"name": "T3", "kind": "timed", "steps": steps, "from": "S3", "to": "S4"},
+        ],
+    }
+
+
+def test_tower_net_applies_operators_on_entry_and_times_out():
+    s = vg.Surface.sphere(6.0)
+    net = PetriNet(tower(3))
+    marked = []
+    for _ in range(6):
+        run(s, net, 1)
+        marked.append(net.marked[0])
+    # S3 entered after step 2, left exactly 3 steps later.
+    assert marked == ["S2", "S3", "S3", "S3", "S4", "S4"]
+    assert np.abs(s.velocities).max() == 0.0
+    assert net.finished
+    tops = s.positions[s.channel("tower") > 0, 2]
+    assert tops.mean() > 6.0  # the cap (mean ~5.8 when selected) moved up 0.3 in S3
+    assert s.check().ok
+
+
+def test_conditional_fires_when_height_threshold_crossed():
+    spec = tower()
+    spec["transitions"][2] = {"name": "T3", "kind": "conditional", "query": "mean_height",
+                              "selection": "tower", "compare": ">", "threshold": 7.0,
+                              "from": "S3", "to": "S4"}
+    s = vg.Surface.sphere(6.0)
+    net = PetriNet(spec)
+    crossed_at = fired_at = None
+    for k in range(40):
+        run(s, net, 1)
+        if "tower" in s.channels and crossed_at is None:
+            h = s.positions[s.channel("tower") > 0, 2].mean()
+            if h > 7.0:
+                crossed_at = k
+        if net.marked == ["S4"] and fired_at is None:
+            fired_at = k
+    assert crossed_at is not None and fired_at == crossed_at
+
+
+def test_analyze_finds_unreachable_place_and_dead_transition():
+    spec = tower()
+    spec["places"].append({"name": "island"})
+    spec["transitions"].append({"name": "T9", "from": "island", "to": "S1"})
+    a = PetriNet(spec).analyze()
+    assert a["unreachable"] == ["island"]
+    assert a["dead_transitions"] == ["T9"]
+    assert a["bounded"] and a["bound"] == 1
+
+
+@pytest.mark.parametrize("mutate, words", [
+    (lambda d: d["places"][2]["on_enter"][0].update(op="inflat"), ["unknown operator", "inflat"]),
+    (lambda d: d["places"][2]["on_enter"][0]["params"].update(sped=1.0), ["no parameter", "sped"]),
+    (lambda d: d["transitions"][0].update(to="nowhere"), ["dangling arc", "nowhere"]),
+    (lambda d: d["places"][0].update(initial=False), ["no initial token"]),
+    (lambda d: d["transitions"][2].update(kind="sometimes"), ["transition kind", "sometimes"]),
+    (lambda d: d["transitions"][2].update(steps="3"), ["steps", "integer"]),
+    (lambda d: d["places"][2]["on_enter"][0]["params"].update(speed="fast"), ["speed", "number"]),
+])
+def test_validation_errors_name_the_problem(mutate, words):
+    d = tower()
+    mutate(d)
+    with pytest.raises(vg.VelogrowError) as e:
+        PetriNet(d)
+    for w in words:
+        assert w in str(e.value)
+
+
+def test_loads_from_json_file(tmp_path):
+    p = tmp_path / "net.json"
+    p.write_text(json.dumps(tower()))
+    net = PetriNet(p)
+    assert net.places == ["S1", "S2", "S3", "S4"]
+    bad = tmp_path / "bad.json"
+    bad.write_text("{not json")
+    with pytest.raises(vg.FileFormatError):
+        PetriNet(bad)
+
+
+def test_two_nets_run_on_one_surface():
+    a, b = tower(2), tower(5)
+    b["name"] = "other"
+    b["places"][1]["on_enter"][0]["params"].update(center=[0, 0, -6], channel="low")
+    b["places"][2]["on_enter"][0]["params"]["mask"] = "low"
+    b["places"][3]["on_enter"] = [{"op": "erase", "params": {"mask": "low"}}]
+    a["places"][3]["on_enter"] = [{"op": "erase", "params": {"mask": "tower"}}]
+    s = vg.Surface.sphere(6.0)
+    na, nb = PetriNet(a), PetriNet(b)
+    run(s, [na, nb], 5)
+    assert na.marked == ["S4"] and nb.marked == ["S3"]
+    run(s, [na, nb], 3)
+    assert na.finished and nb.finished
