@@ -80,4 +80,21 @@ inline Surface grid_patch(int nx, int ny, float h, float z0 = 0.0f, bool flip = 
   return Surface::from_triangles(v, f, p);
 }
 
+/// Two 12 x 12 grids of side 0.7 facing each other at z = +-half_gap (the
+/// thesis' figure 4.12 case): one surface of two components.
+inline Surface facing_sheets(float half_gap = 2.0f, const Params &p = {}) {
+  Surface top = grid_patch(12, 12, 0.7f, half_gap, true, p);
+  Surface bottom = grid_patch(12, 12, 0.7f, -half_gap, false, p);
+  std::vector<glm::vec3> v;
+  std::vector<std::array<int32_t, 3>> f;
+  for (const Surface *s : {&bottom, &top}) {
+    const auto off = static_cast<int32_t>(v.size());
+    for (int32_t i = 0; i < s->num_points(); ++i)
+      v.push_back(s->positions()[i]);
+    for (auto t : s->triangle_list())
+      f.push_back({t[0] + off, t[1] + off, t[2] + off});
+  }
+  return Surface::from_triangles(v, f, p);
+}
+
 } // namespace velogrow::testing

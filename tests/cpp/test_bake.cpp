@@ -33,7 +33,6 @@
 #include "velogrow/surface/primitives.hpp"
 
 using namespace velogrow;
-using velogrow::testing::grid_patch;
 
 namespace {
 
@@ -240,19 +239,7 @@ Surface concave_dent() {
 }
 
 Surface approaching_sheets() {
-  Params p;
-  Surface top = grid_patch(12, 12, 0.7f, 2.0f, true, p);
-  Surface bottom = grid_patch(12, 12, 0.7f, -2.0f, false, p);
-  std::vector<glm::vec3> v;
-  std::vector<Tri> f;
-  for (const Surface *s : {&bottom, &top}) {
-    const auto off = static_cast<int32_t>(v.size());
-    for (int32_t i = 0; i < s->num_points(); ++i)
-      v.push_back(s->positions()[i]);
-    for (auto t : s->triangle_list())
-      f.push_back({t[0] + off, t[1] + off, t[2] + off});
-  }
-  Surface s = Surface::from_triangles(v, f, p);
+  Surface s = velogrow::testing::facing_sheets(2.0f);
   for (int step = 0; step < 60; ++step) {
     for (int32_t i = 0; i < s.num_points(); ++i)
       s.velocities()[i] = {0.0f, 0.0f, s.positions()[i].z < 0.0f ? 1.0f : -1.0f};

@@ -101,19 +101,7 @@ TEST(Step, DeterministicAcrossRunsAndThreadCounts) {
 TEST(Step, TwoApproachingSheetsStopApartNeverLinked) {
   // Thesis figure 4.12: two parallel sheets driven toward each other.
   Params p;
-  Surface top = grid_patch(12, 12, 0.7f, 2.0f, true, p);
-  Surface bottom = grid_patch(12, 12, 0.7f, -2.0f, false, p);
-  // Join them into one surface of two components.
-  std::vector<glm::vec3> v;
-  std::vector<std::array<int32_t, 3>> f;
-  for (const Surface *s : {&bottom, &top}) {
-    const auto off = static_cast<int32_t>(v.size());
-    for (int32_t i = 0; i < s->num_points(); ++i)
-      v.push_back(s->positions()[i]);
-    for (auto t : s->triangle_list())
-      f.push_back({t[0] + off, t[1] + off, t[2] + off});
-  }
-  Surface s = Surface::from_triangles(v, f, p);
+  Surface s = velogrow::testing::facing_sheets(2.0f, p);
   ASSERT_EQ(s.initial_components(), 2);
   for (int step = 0; step < 120; ++step) {
     for (int32_t i = 0; i < s.num_points(); ++i)
