@@ -2,14 +2,12 @@
 engine's results can be looked at. Two halves:
 
   python docs/scripts/render_growth.py          # grows surfaces, writes .obj
-  (then it calls blender -b -P this file -- render)   # renders them
+  (then blender_render.py renders them in headless Blender)
 
 Run: PYTHONPATH=python .venv/bin/python docs/scripts/render_growth.py
 """
 
-import os
 import pathlib
-import subprocess
 import sys
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
@@ -72,38 +70,9 @@ def grow():
         print(name, surf.check())
 
 
-def render():
-    import bpy  # noqa: only inside Blender
-
-    for obj_path in sorted(OUT.glob("*.obj")):
-        bpy.ops.wm.read_factory_settings(use_empty=True)
-        bpy.ops.import_scene.obj(filepath=str(obj_path))
-        ob = bpy.context.selected_objects[0]
-        bpy.context.view_layer.objects.active = ob
-        bpy.ops.object.shade_smooth()
-        scene = bpy.context.scene
-        scene.render.engine = "BLENDER_WORKBENCH"
-        scene.display.shading.light = "STUDIO"
-        scene.display.shading.color_type = "OBJECT"
-        scene.render.resolution_x = 800
-        scene.render.resolution_y = 600
-        cam_data = bpy.data.cameras.new("cam")
-        cam = bpy.data.objects.new("cam", cam_data)
-        scene.collection.objects.link(cam)
-        scene.camera = cam
-        size = max(ob.dimensions)
-        cam.location = (size * 1.3, -size * 1.6, size * 1.0)
-        direction = -cam.location
-        cam.rotation_euler = direction.to_track_quat("-Z", "Y").to_euler()
-        scene.render.filepath = str(obj_path.with_suffix(".png"))
-        bpy.ops.render.render(write_still=True)
-
-
 if __name__ == "__main__":
-    if "--" in sys.argv and sys.argv[sys.argv.index("--") + 1 :] == ["render"]:
-        render()
-    else:
-        grow()
-        subprocess.run(["blender", "-b", "--python-exit-code", "1", "-P", __file__, "--", "render"],
-                       check=True, stdout=subprocess.DEVNULL)
-        os.sys.exit(0)
+    sys.path.insert(0, str(pathlib.Path(__file__).parent))
+    from blender_render import render
+
+    grow()
+    render(sorted(OUT.glob("*.obj")))

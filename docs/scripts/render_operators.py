@@ -8,7 +8,6 @@ Blender (Workbench, vertex colours).
 """
 
 import pathlib
-import subprocess
 import sys
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
@@ -93,38 +92,9 @@ def export():
         print(name, s.num_points)
 
 
-def render():
-    import bpy  # only inside Blender
-
-    for ply in sorted(OUT.glob("*.ply")):
-        bpy.ops.wm.read_factory_settings(use_empty=True)
-        bpy.ops.import_mesh.ply(filepath=str(ply))
-        ob = bpy.context.selected_objects[0]
-        bpy.context.view_layer.objects.active = ob
-        bpy.ops.object.shade_smooth()
-        scene = bpy.context.scene
-        scene.render.engine = "BLENDER_WORKBENCH"
-        scene.display.shading.light = "STUDIO"
-        scene.display.shading.color_type = "VERTEX"
-        scene.render.resolution_x = 640
-        scene.render.resolution_y = 480
-        scene.world = bpy.data.worlds.new("w")
-        cam = bpy.data.objects.new("cam", bpy.data.cameras.new("cam"))
-        scene.collection.objects.link(cam)
-        scene.camera = cam
-        centre = sum((ob.matrix_world @ v.co for v in ob.data.vertices), ob.location * 0) / len(
-            ob.data.vertices)
-        size = max(ob.dimensions)
-        cam.location = centre + type(centre)((0.9 * size, -1.3 * size, 0.9 * size))
-        cam.rotation_euler = (centre - cam.location).to_track_quat("-Z", "Y").to_euler()
-        scene.render.filepath = str(ply.with_suffix(".png"))
-        bpy.ops.render.render(write_still=True)
-
-
 if __name__ == "__main__":
-    if sys.argv[-1] == "render" and "--" in sys.argv:
-        render()
-    else:
-        export()
-        subprocess.run(["blender", "-b", "--python-exit-code", "1", "-P", __file__, "--", "render"],
-                       check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    sys.path.insert(0, str(pathlib.Path(__file__).parent))
+    from blender_render import render
+
+    export()
+    render(sorted(OUT.glob("*.ply")))
