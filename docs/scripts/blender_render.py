@@ -42,7 +42,7 @@ def _render_in_blender(paths):
         verts = [ob.matrix_world @ v.co for v in ob.data.vertices]
         centre = sum(verts, verts[0] * 0) / len(verts)
         size = max(ob.dimensions)
-        cam.location = centre + type(centre)((0.9 * size, -1.3 * size, 0.9 * size))
+        cam.location = centre + type(centre)((1.2 * size, -1.8 * size, 1.2 * size))
         cam.rotation_euler = (centre - cam.location).to_track_quat("-Z", "Y").to_euler()
         scene.render.filepath = str(path.with_suffix(".png"))
         bpy.ops.render.render(write_still=True)
