@@ -26,7 +26,7 @@ from ._core import (
     VelogrowError,
 )
 
-from . import ops, petri, recipes  # noqa: E402  (need _core loaded)
+from . import _pickle, ops, petri, recipes  # noqa: E402,F401  (need _core loaded)
 from .petri import PetriNet  # noqa: E402
 
 __version__ = _core.__version__

@@ -358,3 +358,20 @@ def test_save_to_directory_path_is_file_io_error(tmp_path, state):
     with pytest.raises(vg.FileIOError):
         state.save(d)
     assert d.is_dir()
+
+
+def test_pickle_round_trip_is_bit_exact():
+    import pickle
+
+    s = vg.Surface.sphere(3.0)
+    s.velocities = s.normals * 1.5
+    s.step(3)
+    s.set_channel("label", np.arange(s.num_points, dtype=np.int32) % 5)
+    t = pickle.loads(pickle.dumps(s))
+    assert t.num_points == s.num_points and t.time == s.time
+    assert np.array_equal(t.positions, s.positions)
+    assert np.array_equal(t.edges, s.edges)
+    assert np.array_equal(t.channel("label"), s.channel("label"))
+    t.step(2)
+    s.step(2)
+    assert np.array_equal(t.positions, s.positions)
