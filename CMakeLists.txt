@@ -58,6 +58,9 @@ if(VELOGROW_PYTHON)
   pybind11_add_module(_core ${VELOGROW_BINDINGS})
   target_link_libraries(_core PRIVATE velogrow_core)
   target_compile_options(_core PRIVATE ${VELOGROW_WARNINGS})
+  # $ORIGIN first: the Blender add-on zip ships the OpenMesh libraries next to
+  # the module (the system's are found otherwise).
+  set_target_properties(_core PROPERTIES BUILD_RPATH "$ORIGIN" INSTALL_RPATH "$ORIGIN")
   if(SKBUILD)
     install(TARGETS _core LIBRARY DESTINATION velogrow)
   else()

@@ -1,0 +1,424 @@
+"""Data transfer between velogrow surfaces and Blender data.
+
+Everything here moves whole arrays (foreach_get / foreach_set with float32 or
+int32 buffers); there is no per-point Python loop on a tick. A growth object
+is a vertex mesh (one vertex per surface point, in point order) with a
+Geometry Nodes "Mesh to Points" modifier, so it draws and renders as spheres.
+Its surface lives in object space in units of the point spacing (r_max = 1,
+the thesis' units); the object's scale holds the real spacing, so recipes and
+operator parameters look the same at any size.
+"""
+
+import uuid
+
+import bpy
+import numpy as np
+from mathutils import Matrix, Vector
+
+from . import native
+from .session import Session, SessionError
+
+STATE_KEY = "velogrow_state"
+PROGRAM_KEY = "velogrow_program"
+COLOR_ATTR = "velogrow_color"
+GROUP_PREFIX = "velogrow points"
+
+#: uid -> Session; rebuilt lazily from the .blend (after load or undo).
+_sessions = {}
+
+
+# --- sessions -------------------------------------------------------------------
+
+
+def is_growth(obj):
+    return obj is not None and obj.type == 'MESH' and obj.velogrow.is_growth
+
+
+def session_for(obj):
+    """The live session of a growth object, restored from its stored state."""
+    if not is_growth(obj):
+        raise SessionError(f"'{getattr(obj, 'name', obj)}' is not a growth object")
+    props = obj.velogrow
+    sess = _sessions.get(props.uid)
+    if sess is not None and getattr(sess, "owner", None) not in (None, obj.name):
+        # A duplicate (Shift-D) carries the same uid: give it its own session.
+        if bpy.data.objects.get(sess.owner) is not None:
+            props.uid = uuid.uuid4().hex
+            sess = None
+    if sess is None:
+        if STATE_KEY not in obj:
+            raise SessionError(f"'{obj.name}' has no stored growth state")
+        sess = Session.from_state(obj[STATE_KEY], obj.get(PROGRAM_KEY, ""))
+        sess.revision = props.revision
+        _sessions[props.uid] = sess
+    sess.owner = obj.name
+    return sess
+
+
+def register_session(obj, sess):
+    obj.velogrow.uid = uuid.uuid4().hex
+    sess.owner = obj.name
+    _sessions[obj.velogrow.uid] = sess
+
+
+def save_state(obj, sess):
+    """Writes the idle session into the object (the .blend and undo hold it)."""
+    data, prog = sess.to_state()
+    obj[STATE_KEY] = data
+    obj[PROGRAM_KEY] = prog
+    sess.revision = max(sess.revision, obj.velogrow.revision) + 1
+    obj.velogrow.revision = sess.revision
+
+
+def drop_stale_sessions():
+    """After undo/redo: a session whose object now holds another revision is
+    reloaded from the object's state when next used."""
+    live = {}
+    for obj in bpy.data.objects:
+        if obj.type == 'MESH' and obj.velogrow.is_growth:
+            live[obj.velogrow.uid] = obj
+    for uid in list(_sessions):
+        obj = live.get(uid)
+        sess = _sessions[uid]
+        if obj is None or obj.velogrow.revision != sess.revision:
+            sess.close()
+            del _sessions[uid]
+    return len(live)
+
+
+def close_all():
+    for sess in _sessions.values():
+        sess.close()
+    _sessions.clear()
+
+
+# --- units ----------------------------------------------------------------------
+
+
+def world_to_local(obj, location):
+    return np.asarray(obj.matrix_world.inverted() @ Vector(location), dtype=np.float32)
+
+
+def local_to_world(obj, location):
+    return np.asarray(obj.matrix_world @ Vector(location), dtype=np.float32)
+
+
+def direction_to_local(obj, direction):
+    d = obj.matrix_world.to_3x3().inverted() @ Vector(direction)
+    if d.length < 1e-12:
+        raise SessionError("the direction has zero length")
+    d.normalize()
+    return np.asarray(d, dtype=np.float32)
+
+
+def unit_length(obj):
+    """World length of one surface unit (the point spacing)."""
+    s = obj.matrix_world.to_scale()
+    return (abs(s.x) + abs(s.y) + abs(s.z)) / 3.0
+
+
+# --- the point-cloud object ---------------------------------------------------------
+
+
+def _material():
+    mat = bpy.data.materials.get("velogrow points")
+    if mat is not None:
+        return mat
+    mat = bpy.data.materials.new("velogrow points")
+    mat.use_nodes = True
+    nt = mat.node_tree
+    bsdf = next(n for n in nt.nodes if n.type == 'BSDF_PRINCIPLED')
+    attr = nt.nodes.new("ShaderNodeAttribute")
+    attr.attribute_name = COLOR_ATTR
+    attr.location = (-300, 200)
+    nt.links.new(attr.outputs["Color"], bsdf.inputs["Base Color"])
+    rough = bsdf.inputs.get("Roughness")
+    if rough is not None:
+        rough.default_value = 0.5
+    return mat
+
+
+def _new_socket(ng, name, in_out, kind):
+    if hasattr(ng, "interface"):  # Blender 4.0+
+        ng.interface.new_socket(name, in_out=in_out, socket_type=kind)
+    elif in_out == 'INPUT':
+        ng.inputs.new(kind, name)
+    else:
+        ng.outputs.new(kind, name)
+
+
+def _points_group(obj):
+    ng = bpy.data.node_groups.new(GROUP_PREFIX, 'GeometryNodeTree')
+    _new_socket(ng, "Geometry", 'INPUT', 'NodeSocketGeometry')
+    _new_socket(ng, "Geometry", 'OUTPUT', 'NodeSocketGeometry')
+    nodes, links = ng.nodes, ng.links
+    gin = nodes.new('NodeGroupInput')
+    gin.location = (-500, 0)
+    gout = nodes.new('NodeGroupOutput')
+    gout.location = (500, 0)
+    m2p = nodes.new('GeometryNodeMeshToPoints')
+    m2p.name = "Mesh to Points"
+    m2p.location = (-250, 0)
+    setmat = nodes.new('GeometryNodeSetMaterial')
+    setmat.location = (0, 0)
+    setmat.inputs["Material"].default_value = _material()
+    join = nodes.new('GeometryNodeJoinGeometry')
+    join.name = "Join"
+    join.location = (250, 0)
+    links.new(gin.outputs[0], m2p.inputs["Mesh"])
+    links.new(m2p.outputs["Points"], setmat.inputs["Geometry"])
+    links.new(setmat.outputs["Geometry"], join.inputs[0])
+    links.new(join.outputs[0], gout.inputs[0])
+    return ng
+
+
+def points_group(obj):
+    mod = obj.modifiers.get(GROUP_PREFIX)
+    return mod.node_group if mod is not None else None
+
+
+def update_display(obj):
+    """Applies point radius and the wireframe toggle to the modifier."""
+    ng = points_group(obj)
+    if ng is None:
+        return
+    m2p = ng.nodes.get("Mesh to Points")
+    if m2p is not None:
+        # Radius is in object space (surface units), like the spacing.
+        m2p.inputs["Radius"].default_value = obj.velogrow.point_radius
+    join = ng.nodes.get("Join")
+    gin = next((n for n in ng.nodes if n.type == 'GROUP_INPUT'), None)
+    if join is None or gin is None:
+        return
+    wire = [lk for lk in ng.links if lk.from_node == gin and lk.to_node == join]
+    if obj.velogrow.show_edges and not wire:
+        ng.links.new(gin.outputs[0], join.inputs[0])
+    elif not obj.velogrow.show_edges:
+        for lk in wire:
+            ng.links.remove(lk)
+
+
+def create_growth_object(context, surface, name, matrix, program=None):
+    """A new growth object holding ``surface`` (object space, spacing units)."""
+    me = bpy.data.meshes.new(name)
+    obj = bpy.data.objects.new(name, me)
+    context.collection.objects.link(obj)
+    obj.matrix_world = matrix
+    obj.velogrow.is_growth = True
+    mod = obj.modifiers.new(GROUP_PREFIX, 'NODES')
+    mod.node_group = _points_group(obj)
+    sess = Session(surface, program)
+    register_session(obj, sess)
+    update_display(obj)
+    stream(obj, sess)
+    save_state(obj, sess)
+    for o in context.selected_objects:
+        o.select_set(False)
+    obj.select_set(True)
+    context.view_layer.objects.active = obj
+    return obj, sess
+
+
+def display_colors(obj, s):
+    """(N, 4) float32 RGBA: velocity colored (thesis renders) or the surface colors."""
+    n = s.num_points
+    rgba = np.ones((n, 4), dtype=np.float32)
+    if obj.velogrow.color_mode == 'SURFACE':
+        rgba[:, :3] = s.colors
+        return rgba
+    speed = np.sqrt(np.einsum("ij,ij->i", s.velocities, s.velocities))
+    top = obj.velogrow.color_max_speed
+    if top <= 0.0:
+        top = float(speed.max()) if n else 1.0
+    t = np.clip(speed / max(top, 1e-9), 0.0, 1.0)[:, None]
+    still = np.array([0.12, 0.16, 0.45], dtype=np.float32)  # blue: not moving
+    mid = np.array([0.85, 0.25, 0.15], dtype=np.float32)  # red
+    fast = np.array([1.0, 0.9, 0.35], dtype=np.float32)  # yellow: fastest
+    lo = np.clip(t * 2.0, 0.0, 1.0)
+    hi = np.clip(t * 2.0 - 1.0, 0.0, 1.0)
+    rgba[:, :3] = (still * (1 - lo) + mid * lo) * (1 - hi) + fast * hi
+    return rgba
+
+
+def stream(obj, sess, surface=None):
+    """Copies the surface's points (and edges if shown) into the object's mesh.
+
+    Returns the number of points. The vertex array is rebuilt only when the
+    point count changed (or edges are shown, whose topology changes each step).
+    """
+    s = surface if surface is not None else sess.surface
+    me = obj.data
+    n = s.num_points
+    show_edges = obj.velogrow.show_edges
+    if len(me.vertices) != n or show_edges or len(me.edges):
+        me.clear_geometry()
+        me.vertices.add(n)
+        if show_edges:
+            e = s.edges
+            me.edges.add(len(e))
+            me.edges.foreach_set("vertices", np.ascontiguousarray(e, dtype=np.int32).ravel())
+    me.vertices.foreach_set("co", np.ascontiguousarray(s.positions, dtype=np.float32).ravel())
+    attr = me.attributes.get(COLOR_ATTR)
+    if attr is None or attr.domain != 'POINT' or attr.data_type != 'FLOAT_COLOR':
+        if attr is not None:
+            me.attributes.remove(attr)
+        attr = me.attributes.new(COLOR_ATTR, 'FLOAT_COLOR', 'POINT')
+    attr.data.foreach_set("color", display_colors(obj, s).ravel())
+    me.update()
+    if sess is not None:
+        sess.last_time, sess.last_points = float(s.time), n
+    return n
+
+
+def streamed_positions(obj):
+    me = obj.data
+    out = np.empty(len(me.vertices) * 3, dtype=np.float32)
+    me.vertices.foreach_get("co", out)
+    return out.reshape(-1, 3)
+
+
+# --- limiting an operator --------------------------------------------------------------
+
+
+def limit_mask(obj, s, limit, group=""):
+    """None (all points) or a bool mask from the selection or a vertex group.
+
+    The vertex mesh has one vertex per point in point order while the counts
+    agree (they do right after a stream)."""
+    if limit == 'ALL':
+        return None
+    me = obj.data
+    if obj.mode == 'EDIT':
+        obj.update_from_editmode()
+    n = s.num_points
+    if len(me.vertices) != n:
+        raise SessionError("the mesh and the surface disagree on the point count; "
+                           "step once and try again")
+    if limit == 'SELECTION':
+        sel = np.zeros(n, dtype=bool)
+        me.vertices.foreach_get("select", sel)
+        if not sel.any():
+            raise SessionError("no points are selected (select points in Edit Mode)")
+        return sel
+    vg = obj.vertex_groups.get(group)
+    if vg is None:
+        raise SessionError(f"'{obj.name}' has no vertex group '{group}'")
+    gi = vg.index
+    mask = np.zeros(n, dtype=bool)
+    # Vertex-group weights have no bulk accessor; this runs once per applied
+    # operator (never on a tick).
+    for v in me.vertices:
+        for g in v.groups:
+            if g.group == gi and g.weight > 0.0:
+                mask[v.index] = True
+    if not mask.any():
+        raise SessionError(f"vertex group '{group}' holds no points")
+    return mask
+
+
+# --- seeds ---------------------------------------------------------------------------------
+
+
+def mesh_arrays(context, src):
+    """World-space vertices (V, 3) and triangles (F, 3) of an object's evaluated mesh."""
+    deps = context.evaluated_depsgraph_get()
+    ev = src.evaluated_get(deps)
+    me = ev.to_mesh()
+    try:
+        me.calc_loop_triangles()
+        v = np.empty(len(me.vertices) * 3, dtype=np.float32)
+        me.vertices.foreach_get("co", v)
+        f = np.empty(len(me.loop_triangles) * 3, dtype=np.int32)
+        me.loop_triangles.foreach_get("vertices", f)
+    finally:
+        ev.to_mesh_clear()
+    v = v.reshape(-1, 3)
+    m = np.array(src.matrix_world, dtype=np.float64)
+    v = (v @ m[:3, :3].T + m[:3, 3]).astype(np.float32)
+    return v, f.reshape(-1, 3)
+
+
+def seed_surface(kind, size, spacing, context=None, source=None):
+    """(surface, matrix_world) of a new seed; size and spacing in world units."""
+    vg = native.load()
+    if not (spacing > 0.0) or not np.isfinite(spacing):
+        raise SessionError(f"the point spacing must be positive, got {spacing}")
+    loc = Vector(context.scene.cursor.location) if context is not None else Vector()
+    if kind == 'SELECTED':
+        if source is None or source.type not in {'MESH', 'CURVE', 'SURFACE', 'META', 'FONT'}:
+            raise SessionError("select a mesh object to grow from")
+        v, f = mesh_arrays(context, source)
+        if len(f) == 0:
+            raise SessionError(f"'{source.name}' has no faces to grow from")
+        centre = (v.min(axis=0) + v.max(axis=0)) / 2.0
+        local = (v - centre) / spacing
+        s = vg.Surface.from_mesh(local, f)
+        return s, Matrix.Translation(Vector(centre.tolist())) @ Matrix.Scale(spacing, 4)
+    n_across = size / spacing
+    if n_across > 2000:
+        raise SessionError(f"a spacing of {spacing:g} on a {size:g} seed needs about "
+                           f"{int(n_across ** 2):,} points; raise the spacing")
+    if kind == 'SPHERE':
+        s = vg.Surface.sphere(0.5 * n_across)
+    elif kind == 'DISC':
+        s = vg.Surface.disc(0.5 * n_across)
+    elif kind == 'PLANE':
+        s = vg.Surface.plane(n_across, n_across)
+    else:
+        raise SessionError(f"unknown seed '{kind}'")
+    return s, Matrix.Translation(loc) @ Matrix.Scale(spacing, 4)
+
+
+# --- bake -------------------------------------------------------------------------------
+
+
+def _set_custom_normals(me, normals):
+    if hasattr(me, "use_auto_smooth"):  # Blender < 4.1
+        me.use_auto_smooth = True
+    me.normals_split_custom_set_from_vertices(normals)
+
+
+def mesh_from_baked(name, m, s, progress=None):
+    """A bpy mesh from a velogrow.Mesh: faces, normals, colors, UVs, channels."""
+    verts = np.ascontiguousarray(m.vertices, dtype=np.float32)
+    faces = np.ascontiguousarray(m.faces, dtype=np.int32)
+    nv, nf = len(verts), len(faces)
+    me = bpy.data.meshes.new(name)
+    me.vertices.add(nv)
+    me.vertices.foreach_set("co", verts.ravel())
+    me.loops.add(3 * nf)
+    me.loops.foreach_set("vertex_index", faces.ravel())
+    me.polygons.add(nf)
+    me.polygons.foreach_set("loop_start", np.arange(0, 3 * nf, 3, dtype=np.int32))
+    try:
+        me.polygons.foreach_set("loop_total", np.full(nf, 3, dtype=np.int32))
+    except (AttributeError, TypeError, RuntimeError):
+        pass  # read-only in Blender 4.x: sizes follow from loop_start
+    if progress:
+        progress(0.3)
+    me.update(calc_edges=True)
+    me.polygons.foreach_set("use_smooth", np.ones(nf, dtype=bool))
+    _set_custom_normals(me, np.ascontiguousarray(m.normals, dtype=np.float32))
+    if progress:
+        progress(0.5)
+    rgba = np.ones((nv, 4), dtype=np.float32)
+    rgba[:, :3] = m.colors
+    col = me.color_attributes.new("Color", 'FLOAT_COLOR', 'POINT')
+    col.data.foreach_set("color", rgba.ravel())
+    uv = me.uv_layers.new(name="UVMap")
+    uv.data.foreach_set("uv", np.ascontiguousarray(m.uvs[faces.ravel()], dtype=np.float32).ravel())
+    if progress:
+        progress(0.7)
+    idx = np.asarray(m.point_indices)
+    for ch, dtype in s.channels.items():
+        values = np.asarray(s.channel(ch))[idx]
+        name_ = ch if ch not in me.attributes else "velogrow_" + ch
+        if dtype == "int32":
+            a = me.attributes.new(name_, 'INT', 'POINT')
+            a.data.foreach_set("value", values.astype(np.int32))
+        else:
+            a = me.attributes.new(name_, 'FLOAT', 'POINT')
+            a.data.foreach_set("value", values.astype(np.float32))
+    if progress:
+        progress(1.0)
+    return me

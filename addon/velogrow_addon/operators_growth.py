@@ -1,0 +1,311 @@
+"""Operators that create, run, step and bake growth objects."""
+
+import time
+
+import bpy
+import numpy as np
+from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, StringProperty
+from mathutils import Matrix, Vector
+
+from . import bridge, native, tick as tick_mod
+from .errors import message, user_errors
+from .session import RecipeProgram, SessionError
+
+
+def active_growth(context):
+    obj = context.active_object
+    if not bridge.is_growth(obj):
+        raise SessionError("select a growth object (create one under Grow > Create)")
+    return obj
+
+
+class _Guarded:
+    """execute() runs self.run(context); user errors become reports."""
+
+    def execute(self, context):
+        if native.load() is None:
+            self.report({'ERROR'}, native.error)
+            return {'CANCELLED'}
+        try:
+            return self.run(context)
+        except user_errors() as exc:
+            self.report({'ERROR'}, message(exc))
+            return {'CANCELLED'}
+
+
+class VELOGROW_OT_new_growth(_Guarded, bpy.types.Operator):
+    """Create a growth object from a seed shape or the selected mesh"""
+    bl_idname = "velogrow.new_growth"
+    bl_label = "New Growth Object"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    seed: EnumProperty(name="Seed", items=[
+        ('SPHERE', "Sphere", ""), ('DISC', "Disc", ""), ('PLANE', "Plane", ""),
+        ('SELECTED', "Selected Mesh", "")], default='SPHERE')
+    size: FloatProperty(name="Size", default=2.0, min=0.001, unit='LENGTH')
+    spacing: FloatProperty(name="Point Spacing", default=0.0, min=0.0, unit='LENGTH',
+                           description="0: a fortieth of the size")
+
+    def invoke(self, context, event):
+        st = context.scene.velogrow
+        self.seed, self.size = st.seed_kind, st.seed_size
+        self.spacing = st.spacing if st.spacing > 0 else 0.0
+        return self.execute(context)
+
+    def run(self, context):
+        frac = context.scene.velogrow.spacing_fraction
+        source = context.active_object if self.seed == 'SELECTED' else None
+        size = self.size
+        if source is not None:
+            if bridge.is_growth(source):
+                raise SessionError("the selected object is already a growth object")
+            size = max(source.dimensions) or 1.0
+        spacing = self.spacing if self.spacing > 0 else size * frac
+        s, matrix = bridge.seed_surface(self.seed, size, spacing, context, source)
+        name = f"Growth {source.name}" if source is not None else f"Growth {self.seed.title()}"
+        obj, sess = bridge.create_growth_object(context, s, name, matrix)
+        if source is not None:
+            source.hide_set(True)
+        self.report({'INFO'}, f"{obj.name}: {s.num_points:,} points at a {spacing:.3g} spacing")
+        return {'FINISHED'}
+
+
+class VELOGROW_OT_new_recipe(_Guarded, bpy.types.Operator):
+    """Create a growth object that grows a model of the library"""
+    bl_idname = "velogrow.new_recipe"
+    bl_label = "New Model"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    recipe: StringProperty(name="Model", default="")
+    seed: IntProperty(name="Seed", default=-1, min=-1, description="-1: the panel's seed")
+    size: FloatProperty(name="Size", default=0.0, min=0.0, unit='LENGTH')
+
+    def run(self, context):
+        st = context.scene.velogrow
+        name = self.recipe or st.recipe
+        seed = self.seed if self.seed >= 0 else st.recipe_seed
+        size = self.size if self.size > 0 else st.recipe_size
+        params = {}
+        if name == st.recipe:
+            for p in st.recipe_params:
+                params[p.name] = int(round(p.value)) if p.integer else float(p.value)
+        program = RecipeProgram(name, seed, params)
+        program.wait_ready()  # the first step: a surface to show
+        s = program.surface
+        if s is None:
+            raise SessionError(f"recipe '{name}' produced no surface")
+        # Recipes grow at the thesis' scale (about 20 spacings across).
+        spacing = size / 20.0
+        matrix = Matrix.Translation(context.scene.cursor.location) @ Matrix.Scale(spacing, 4)
+        obj, sess = bridge.create_growth_object(context, s, name.replace("_", " ").title(),
+                                                matrix, program)
+        obj.velogrow.recipe = name
+        obj.velogrow.color_mode = 'SURFACE' if name != "" else 'VELOCITY'
+        self.report({'INFO'}, f"{obj.name}: recipe '{name}' seed {seed}; press Grow")
+        return {'FINISHED'}
+
+
+def _status(context, obj, text=None):
+    if context.workspace is None:
+        return
+    if text is None:
+        sess = bridge.session_for(obj)
+        el, rate = tick_mod.run_rate(obj)
+        n = len(obj.data.vertices)
+        text = (f"velogrow  {obj.name}: t = {getattr(sess, 'last_time', 0.0):.1f} s, "
+                f"{n:,} points, {rate:.1f} steps/s, {el:.0f} s  |  Esc / right-click: stop")
+    context.workspace.status_text_set(text)
+
+
+class VELOGROW_OT_grow(_Guarded, bpy.types.Operator):
+    """Grow the active growth object live (Esc or right-click stops)"""
+    bl_idname = "velogrow.grow"
+    bl_label = "Grow"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    interval: FloatProperty(name="Timer Interval", default=1.0 / 60.0, min=0.001)
+
+    _timer = None
+    _obj_name = ""
+
+    def run(self, context):
+        # Background mode has no modal operators: run one batch.
+        obj = active_growth(context)
+        rep = tick_mod.tick(obj, wait=True)
+        bridge.save_state(obj, bridge.session_for(obj))
+        self.report({'INFO'}, f"{rep.steps} steps, {rep.points:,} points")
+        return {'FINISHED'}
+
+    def invoke(self, context, event):
+        if native.load() is None:
+            self.report({'ERROR'}, native.error)
+            return {'CANCELLED'}
+        try:
+            obj = active_growth(context)
+        except SessionError as exc:
+            self.report({'ERROR'}, message(exc))
+            return {'CANCELLED'}
+        if obj.velogrow.running:  # the button toggles: a second press pauses
+            obj.velogrow.running = False
+            return {'CANCELLED'}
+        obj.velogrow.running = True
+        obj.velogrow.status = ""
+        self._obj_name = obj.name
+        tick_mod.begin_run(obj)
+        wm = context.window_manager
+        self._timer = wm.event_timer_add(self.interval, window=context.window)
+        wm.modal_handler_add(self)
+        return {'RUNNING_MODAL'}
+
+    def _finish(self, context, obj, text=""):
+        context.window_manager.event_timer_remove(self._timer)
+        if context.workspace is not None:
+            context.workspace.status_text_set(None)
+        if obj is None:
+            return {'CANCELLED'}
+        obj.velogrow.running = False
+        tick_mod.end_run(obj)
+        try:
+            sess = bridge.session_for(obj)
+            sess.stop()
+            bridge.stream(obj, sess)
+            bridge.save_state(obj, sess)  # the stopped run is one undo step
+        except user_errors() as exc:
+            text = message(exc)
+            self.report({'ERROR'}, text)
+        if text:
+            obj.velogrow.status = text
+            self.report({'INFO'}, text)
+        for area in context.screen.areas if context.screen else ():
+            area.tag_redraw()
+        return {'FINISHED'}
+
+    def modal(self, context, event):
+        obj = bpy.data.objects.get(self._obj_name)
+        if obj is None or not bridge.is_growth(obj):
+            return self._finish(context, None)
+        if event.type in {'ESC', 'RIGHTMOUSE'} and event.value == 'PRESS':
+            return self._finish(context, obj, "stopped")
+        if not obj.velogrow.running:
+            return self._finish(context, obj, "paused")
+        if event.type != 'TIMER' or event.timer != self._timer:
+            return {'PASS_THROUGH'}
+        try:
+            rep = tick_mod.tick(obj)
+        except user_errors() as exc:
+            self.report({'ERROR'}, message(exc))
+            return self._finish(context, obj, message(exc))
+        if rep.state == 'STOPPED':
+            return self._finish(context, obj, rep.message)
+        if rep.state == 'STEPPED':
+            _status(context, obj)
+        return {'PASS_THROUGH'}
+
+
+class VELOGROW_OT_step(_Guarded, bpy.types.Operator):
+    """Advance the active growth object by a number of steps"""
+    bl_idname = "velogrow.step"
+    bl_label = "Step"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    count: IntProperty(name="Steps", default=1, min=1, max=100000)
+
+    def run(self, context):
+        obj = active_growth(context)
+        sess = bridge.session_for(obj)
+        t0 = time.perf_counter()
+        done, _ = sess.step(self.count)
+        bridge.stream(obj, sess)
+        bridge.save_state(obj, sess)
+        s = sess.surface
+        self.report({'INFO'}, f"{done} steps in {time.perf_counter() - t0:.2f} s; "
+                    f"{s.num_points:,} points, t = {s.time:.1f} s")
+        return {'FINISHED'}
+
+
+class VELOGROW_OT_bake(_Guarded, bpy.types.Operator):
+    """Bake the active growth object into a mesh object"""
+    bl_idname = "velogrow.bake"
+    bl_label = "Bake Mesh"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    decimate: IntProperty(name="Decimate to Faces", default=-1, min=-1,
+                          description="Target face count; 0 keeps all; -1: the panel's value")
+    name: StringProperty(name="Name", default="")
+
+    def run(self, context):
+        obj = active_growth(context)
+        sess = bridge.session_for(obj)
+        sess.wait()
+        s = sess.surface
+        dec = self.decimate if self.decimate >= 0 else context.scene.velogrow.bake_decimate
+        wm = context.window_manager
+        wm.progress_begin(0.0, 1.0)
+        try:
+            wm.progress_update(0.05)
+            m = s.to_mesh(decimate=dec if dec > 0 else None)
+            wm.progress_update(0.4)
+            name = self.name or f"{obj.name} Baked"
+            me = bridge.mesh_from_baked(name, m, s,
+                                        progress=lambda f: wm.progress_update(0.4 + 0.6 * f))
+        finally:
+            wm.progress_end()
+        baked = bpy.data.objects.new(name, me)
+        context.collection.objects.link(baked)
+        baked.matrix_world = obj.matrix_world.copy()
+        baked["velogrow_source"] = obj.name
+        baked["velogrow_time"] = float(s.time)
+        self.report({'INFO'}, f"{baked.name}: {len(me.polygons):,} faces")
+        return {'FINISHED'}
+
+
+class VELOGROW_OT_bake_sequence(_Guarded, bpy.types.Operator):
+    """Grow and bake a mesh every k steps, one object per frame (a growth animation)"""
+    bl_idname = "velogrow.bake_sequence"
+    bl_label = "Bake Sequence"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    every: IntProperty(name="Every k Steps", default=-1, min=-1)
+    count: IntProperty(name="Frames", default=-1, min=-1)
+
+    def run(self, context):
+        obj = active_growth(context)
+        st = context.scene.velogrow
+        every = self.every if self.every > 0 else st.bake_every
+        count = self.count if self.count > 0 else st.bake_count
+        sess = bridge.session_for(obj)
+        coll = bpy.data.collections.new(f"{obj.name} Sequence")
+        context.scene.collection.children.link(coll)
+        frame0 = context.scene.frame_current
+        wm = context.window_manager
+        wm.progress_begin(0, count)
+        try:
+            for k in range(count):
+                if k:
+                    sess.step(every)
+                s = sess.surface
+                me = bridge.mesh_from_baked(f"{obj.name} {k:03d}", s.to_mesh(), s)
+                o = bpy.data.objects.new(me.name, me)
+                coll.objects.link(o)
+                o.matrix_world = obj.matrix_world.copy()
+                # Visible on its own frame only.
+                for f, hidden in ((frame0 + k - 1, True), (frame0 + k, False),
+                                  (frame0 + k + 1, True)):
+                    if f < frame0 and k == 0:
+                        continue
+                    o.hide_viewport = o.hide_render = hidden
+                    o.keyframe_insert("hide_viewport", frame=f)
+                    o.keyframe_insert("hide_render", frame=f)
+                wm.progress_update(k + 1)
+        finally:
+            wm.progress_end()
+        bridge.stream(obj, sess)
+        bridge.save_state(obj, sess)
+        context.scene.frame_end = max(context.scene.frame_end, frame0 + count - 1)
+        self.report({'INFO'}, f"{count} meshes in '{coll.name}', frames {frame0}-"
+                    f"{frame0 + count - 1}")
+        return {'FINISHED'}
+
+
+CLASSES = (VELOGROW_OT_new_growth, VELOGROW_OT_new_recipe, VELOGROW_OT_grow, VELOGROW_OT_step,
+           VELOGROW_OT_bake, VELOGROW_OT_bake_sequence)

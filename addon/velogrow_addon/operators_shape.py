@@ -1,0 +1,292 @@
+"""Operators that set velocities (thesis chapter 5) on the active growth object.
+
+Locations are in world space (converted into the object's space); lengths
+(radius, sigma, distance) are in point spacings, the surface's own units.
+Each applied operator is one undo step: its result is stored in the object.
+"""
+
+import math
+
+import bpy
+import numpy as np
+from bpy.props import (BoolProperty, EnumProperty, FloatProperty, FloatVectorProperty,
+                       IntProperty, StringProperty)
+
+from . import bridge, native
+from .operators_growth import _Guarded, active_growth
+from .properties import LIMITS
+from .session import SessionError
+
+BLENDS = [('SET', "Set", "Replace the velocities"), ('ADD', "Add", "Add to the velocities"),
+          ('MAX', "Max", "Keep the faster of the two")]
+
+
+class _ShapeOperator(_Guarded):
+    bl_options = {'REGISTER', 'UNDO'}
+
+    limit: EnumProperty(name="Limit", items=LIMITS + [('PANEL', "Panel", "The panel's setting")],
+                        default='PANEL')
+    vertex_group: StringProperty(name="Vertex Group", default="")
+
+    def run(self, context):
+        obj = active_growth(context)
+        sess = bridge.session_for(obj)
+        sess.wait()  # a running growth: apply between two steps
+        s = sess.surface
+        st = context.scene.velogrow
+        limit = st.limit if self.limit == 'PANEL' else self.limit
+        group = self.vertex_group or st.vertex_group
+        mask = bridge.limit_mask(obj, s, limit, group)
+        text = self.apply(context, obj, s, mask)
+        if sess.program.kind == "recipe":
+            sess.touched = True
+        bridge.stream(obj, sess)
+        bridge.save_state(obj, sess)
+        self.report({'INFO'}, text or self.bl_label)
+        return {'FINISHED'}
+
+    def apply(self, context, obj, s, mask):
+        raise NotImplementedError
+
+
+def _blend(self):
+    return self.blend.lower()
+
+
+class VELOGROW_OT_inflate(_ShapeOperator, bpy.types.Operator):
+    """Velocity along the normals (inflation; negative shrinks)"""
+    bl_idname = "velogrow.inflate"
+    bl_label = "Inflate"
+    speed: FloatProperty(name="Speed", default=1.0, soft_min=-5, soft_max=5)
+    blend: EnumProperty(name="Blend", items=BLENDS, default='SET')
+
+    def apply(self, context, obj, s, mask):
+        native.vg.ops.inflate(s, self.speed, mask=mask, blend=_blend(self))
+        return f"inflate {self.speed:g}"
+
+
+class VELOGROW_OT_pull(_ShapeOperator, bpy.types.Operator):
+    """Velocity along one direction: an axis, the view, or towards an object"""
+    bl_idname = "velogrow.pull"
+    bl_label = "Pull"
+    speed: FloatProperty(name="Speed", default=1.0, soft_min=-5, soft_max=5)
+    direction_mode: EnumProperty(name="Direction", items=[
+        ('AXIS', "Axis", ""), ('VIEW', "View", ""), ('EMPTY', "Object", "")], default='AXIS')
+    direction: FloatVectorProperty(name="Axis", default=(0.0, 0.0, 1.0), size=3)
+    target: StringProperty(name="Target Object", default="")
+    blend: EnumProperty(name="Blend", items=BLENDS, default='SET')
+
+    def apply(self, context, obj, s, mask):
+        from mathutils import Vector
+        if self.direction_mode == 'AXIS':
+            d = Vector(self.direction)
+        elif self.direction_mode == 'VIEW':
+            d = Vector(_view_dir(context))
+        else:
+            tgt = bpy.data.objects.get(self.target) or context.scene.velogrow.target
+            if tgt is None:
+                raise SessionError("choose a target object to pull towards")
+            d = tgt.matrix_world.translation - obj.matrix_world.translation
+        native.vg.ops.pull(s, bridge.direction_to_local(obj, d), self.speed, mask=mask,
+                           blend=_blend(self))
+        return f"pull {self.speed:g}"
+
+
+def _view_dir(context):
+    from mathutils import Vector
+    rv3d = getattr(context, "region_data", None)
+    if rv3d is None and context.screen is not None:
+        for area in context.screen.areas:
+            if area.type == 'VIEW_3D':
+                rv3d = area.spaces.active.region_3d
+                break
+    if rv3d is None:
+        raise SessionError("no 3D view to take the direction from; use Axis")
+    return tuple(rv3d.view_rotation @ Vector((0.0, 0.0, -1.0)))
+
+
+class _Located:
+    location: FloatVectorProperty(name="Location", size=3, subtype='XYZ', unit='LENGTH',
+                                  description="World-space point; the nearest surface point "
+                                  "is the centre")
+
+    def centre(self, obj, s):
+        return bridge.world_to_local(obj, self.location)
+
+
+class VELOGROW_OT_gaussian(_Located, _ShapeOperator, bpy.types.Operator):
+    """A Gaussian bump (positive scale) or dent (negative) around a point"""
+    bl_idname = "velogrow.gaussian"
+    bl_label = "Gaussian"
+    sigma: FloatProperty(name="Sigma", default=2.25, min=0.01)
+    distance: FloatProperty(name="Distance", default=8.0, min=0.0)
+    scale: FloatProperty(name="Scale", default=1.0, soft_min=-5, soft_max=5)
+    blend: EnumProperty(name="Blend", items=BLENDS, default='SET')
+
+    def apply(self, context, obj, s, mask):
+        pts = native.vg.ops.gaussian(s, self.centre(obj, s), sigma=self.sigma,
+                                     distance=self.distance, scale=self.scale, mask=mask,
+                                     blend=_blend(self))
+        return f"gaussian on {len(pts)} points"
+
+
+class VELOGROW_OT_gravity(_ShapeOperator, bpy.types.Operator):
+    """Active: pull down in proportion to the distance from the vertical axis"""
+    bl_idname = "velogrow.gravity"
+    bl_label = "Gravity"
+    strength: FloatProperty(name="Strength", default=0.1, soft_min=0, soft_max=1)
+    duration: FloatProperty(name="Duration", default=0.0, min=0.0, description="0: until erased")
+
+    def apply(self, context, obj, s, mask):
+        native.vg.ops.gravity(s, self.strength, axis_origin=(0, 0, 0),
+                              axis=bridge.direction_to_local(obj, (0, 0, 1)),
+                              direction=bridge.direction_to_local(obj, (0, 0, -1)),
+                              duration=self.duration, mask=mask)
+        return f"gravity {self.strength:g}"
+
+
+class VELOGROW_OT_twist(_ShapeOperator, bpy.types.Operator):
+    """Active: rotate around the object's vertical axis"""
+    bl_idname = "velogrow.twist"
+    bl_label = "Twist"
+    angular_speed: FloatProperty(name="Angular Speed", default=0.2, subtype='ANGLE')
+    angle: FloatProperty(name="Angle", default=0.0, min=0.0, subtype='ANGLE',
+                         description="Stop after this angle; 0: until erased")
+    axis: FloatVectorProperty(name="Axis", default=(0.0, 0.0, 1.0), size=3)
+
+    def apply(self, context, obj, s, mask):
+        native.vg.ops.twist(s, pivot=(0, 0, 0), axis=bridge.direction_to_local(obj, self.axis),
+                            angular_speed=self.angular_speed, angle=self.angle, mask=mask)
+        return f"twist {math.degrees(self.angular_speed):.0f} deg/s"
+
+
+class VELOGROW_OT_roughen(_ShapeOperator, bpy.types.Operator):
+    """Roughening: cosine bumps over Voronoi regions at several octaves"""
+    bl_idname = "velogrow.roughen"
+    bl_label = "Roughen"
+    regions: IntProperty(name="Regions", default=10, min=1, max=10000)
+    multiplier: IntProperty(name="Multiplier", default=2, min=2, max=8)
+    height: FloatProperty(name="Height", default=1.0)
+    octaves: IntProperty(name="Octaves", default=3, min=1, max=8)
+    seed: IntProperty(name="Seed", default=0, min=0)
+
+    def apply(self, context, obj, s, mask):
+        native.vg.ops.roughen(s, self.regions, self.multiplier, self.height, self.octaves,
+                              seed=self.seed, mask=mask)
+        return f"roughen {self.regions} regions"
+
+
+class VELOGROW_OT_voronoi(_ShapeOperator, bpy.types.Operator):
+    """Label Voronoi regions (int channel 'region'), e.g. to limit later operators"""
+    bl_idname = "velogrow.voronoi"
+    bl_label = "Voronoi Regions"
+    regions: IntProperty(name="Regions", default=17, min=1, max=100000)
+    iterations: IntProperty(name="Iterations", default=6, min=0, max=100)
+    seed: IntProperty(name="Seed", default=0, min=0)
+
+    def apply(self, context, obj, s, mask):
+        labels = native.vg.ops.voronoi_regions(s, self.regions, self.iterations, seed=self.seed,
+                                               mask=mask)
+        s.colors = _label_colors(np.asarray(labels))
+        obj.velogrow.color_mode = 'SURFACE'
+        return f"{self.regions} regions"
+
+
+def _label_colors(labels):
+    rng = np.random.default_rng(12345)
+    table = rng.uniform(0.2, 0.95, size=(int(labels.max(initial=0)) + 1, 3)).astype(np.float32)
+    table[0] = 0.5
+    return table[np.clip(labels, 0, None)]
+
+
+class VELOGROW_OT_erase(_ShapeOperator, bpy.types.Operator):
+    """Set the velocities to zero and stop the active operators"""
+    bl_idname = "velogrow.erase"
+    bl_label = "Erase Velocities"
+
+    def apply(self, context, obj, s, mask):
+        native.vg.ops.erase(s, mask=mask)
+        if mask is None:
+            for name in native.vg.ops.active(s):
+                native.vg.ops.detach(s, name)
+        return "velocities erased"
+
+
+class VELOGROW_OT_paint(_ShapeOperator, bpy.types.Operator):
+    """Paint the surface color of the points (shown with Colors: Surface, baked)"""
+    bl_idname = "velogrow.paint"
+    bl_label = "Paint"
+    color: FloatVectorProperty(name="Color", subtype='COLOR', default=(0.8, 0.2, 0.1), min=0.0,
+                               max=1.0, size=3)
+
+    def apply(self, context, obj, s, mask):
+        native.vg.ops.paint_color(s, tuple(self.color), mask=mask)
+        obj.velogrow.color_mode = 'SURFACE'
+        return "painted"
+
+
+class VELOGROW_OT_thorn(_Located, _ShapeOperator, bpy.types.Operator):
+    """Thorn: a spike growing out of the surface at a point"""
+    bl_idname = "velogrow.thorn"
+    bl_label = "Thorn"
+    radius: FloatProperty(name="Radius", default=6.0, min=0.1)
+    thinness: FloatProperty(name="Thinness", default=2.0, min=0.0, max=8.0)
+    scale: FloatProperty(name="Scale", default=1.0, min=0.0, soft_max=5)
+    trend: EnumProperty(name="Trend", items=[
+        ('NORMAL', "Normal", "Along the surface normal at the point"),
+        ('VIEW', "View", "Towards the viewer"),
+        ('VECTOR', "Vector", "Along Trend Vector (world space)")], default='NORMAL')
+    trend_vector: FloatVectorProperty(name="Trend Vector", default=(0.0, 0.0, 1.0), size=3)
+    duration: FloatProperty(name="Duration", default=0.0, min=0.0, description="0: until erased")
+
+    def apply(self, context, obj, s, mask):
+        if self.trend == 'NORMAL':
+            trend = "normal"
+        elif self.trend == 'VIEW':
+            from mathutils import Vector
+            trend = bridge.direction_to_local(obj, -Vector(_view_dir(context)))
+        else:
+            trend = bridge.direction_to_local(obj, self.trend_vector)
+        r = native.vg.ops.thorn(s, self.centre(obj, s), radius=self.radius,
+                                thinness=self.thinness, scale=self.scale, trend=trend,
+                                duration=self.duration, mask=mask)
+        return f"thorn on {len(r.base)} points"
+
+
+class VELOGROW_OT_crater(_Located, _ShapeOperator, bpy.types.Operator):
+    """Crater: a depression ringed by random peaks"""
+    bl_idname = "velogrow.crater"
+    bl_label = "Crater"
+    radius: FloatProperty(name="Radius", default=4.0, min=0.1)
+    depth: FloatProperty(name="Depth", default=1.0)
+    peaks: IntProperty(name="Peaks", default=16, min=1, max=256)
+    peak_height: FloatProperty(name="Peak Height", default=1.0)
+    seed: IntProperty(name="Seed", default=0, min=0)
+
+    def apply(self, context, obj, s, mask):
+        r = native.vg.ops.crater(s, self.centre(obj, s), radius=self.radius, peaks=self.peaks,
+                                 peak_height=self.peak_height, depth=self.depth, seed=self.seed,
+                                 mask=mask)
+        return f"crater on {len(r.points)} points"
+
+
+class VELOGROW_OT_crack(_Located, _ShapeOperator, bpy.types.Operator):
+    """Crack: a sinking tree of edges around a point"""
+    bl_idname = "velogrow.crack"
+    bl_label = "Crack"
+    radius: FloatProperty(name="Radius", default=20.0, min=0.5)
+    threshold: FloatProperty(name="Threshold", default=0.55, min=0.0, max=1.0)
+    max_width: IntProperty(name="Max Width", default=5, min=1, max=50)
+    speed: FloatProperty(name="Speed", default=1.0)
+    seed: IntProperty(name="Seed", default=0, min=0)
+
+    def apply(self, context, obj, s, mask):
+        r = native.vg.ops.crack(s, self.centre(obj, s), threshold=self.threshold,
+                                radius=self.radius, max_width=self.max_width, speed=self.speed,
+                                seed=self.seed, mask=mask)
+        return f"crack over {int(np.count_nonzero(r.selected))} points"
+
+
+CLASSES = (VELOGROW_OT_inflate, VELOGROW_OT_pull, VELOGROW_OT_gaussian, VELOGROW_OT_gravity,
+           VELOGROW_OT_twist, VELOGROW_OT_roughen, VELOGROW_OT_voronoi, VELOGROW_OT_erase,
+           VELOGROW_OT_paint, VELOGROW_OT_thorn, VELOGROW_OT_crater, VELOGROW_OT_crack)

@@ -1,0 +1,176 @@
+"""The 3D viewport sidebar tab "Grow"."""
+
+import bpy
+
+from . import bridge, native
+
+
+class _GrowPanel:
+    bl_space_type = 'VIEW_3D'
+    bl_region_type = 'UI'
+    bl_category = "Grow"
+
+
+def _growth(context):
+    obj = context.active_object
+    return obj if bridge.is_growth(obj) else None
+
+
+class VELOGROW_PT_create(_GrowPanel, bpy.types.Panel):
+    bl_label = "Create"
+    bl_idname = "VELOGROW_PT_create"
+
+    def draw(self, context):
+        layout = self.layout
+        if native.load() is None:
+            layout.label(text="velogrow could not load:", icon='ERROR')
+            layout.label(text="see Preferences > Add-ons > velogrow")
+            return
+        st = context.scene.velogrow
+        col = layout.column(align=True)
+        col.prop(st, "seed_kind")
+        if st.seed_kind != 'SELECTED':
+            col.prop(st, "seed_size")
+        col.prop(st, "spacing_fraction", text="Spacing (of size)")
+        col.prop(st, "spacing", text="Spacing (absolute)")
+        op = layout.operator("velogrow.new_growth", icon='ADD')
+        op.seed, op.size = st.seed_kind, st.seed_size
+        op.spacing = st.spacing
+        box = layout.box()
+        box.label(text="Model Library")
+        box.prop(st, "recipe", text="")
+        row = box.row(align=True)
+        row.prop(st, "recipe_seed")
+        row.prop(st, "recipe_size")
+        if st.recipe not in ("", "NONE"):
+            for p in st.recipe_params:
+                r = box.row()
+                r.prop(p, "value", text=p.name.replace("_", " "))
+        box.operator("velogrow.new_recipe", icon='OUTLINER_OB_POINTCLOUD')
+
+
+class VELOGROW_PT_run(_GrowPanel, bpy.types.Panel):
+    bl_label = "Run"
+    bl_idname = "VELOGROW_PT_run"
+
+    @classmethod
+    def poll(cls, context):
+        return _growth(context) is not None
+
+    def draw(self, context):
+        obj = _growth(context)
+        props = obj.velogrow
+        layout = self.layout
+        row = layout.row(align=True)
+        row.scale_y = 1.4
+        if props.running:
+            row.operator("velogrow.grow", text="Pause", icon='PAUSE')
+        else:
+            row.operator("velogrow.grow", text="Grow", icon='PLAY')
+        row.operator("velogrow.step", text="Step", icon='FRAME_NEXT')
+        col = layout.column(align=True)
+        col.prop(props, "steps_per_tick")
+        col.prop(props, "tick_budget_ms")
+        col.prop(props, "stop_time")
+        col.prop(props, "max_points")
+        sess = bridge._sessions.get(props.uid)
+        n = len(obj.data.vertices)
+        t = getattr(sess, "last_time", None) if sess else None
+        info = f"{n:,} points" + (f", t = {t:.1f} s" if t is not None else "")
+        layout.label(text=info, icon='INFO')
+        if props.recipe:
+            layout.label(text=f"Recipe: {props.recipe}")
+        if props.status:
+            layout.label(text=props.status)
+
+
+class VELOGROW_PT_display(_GrowPanel, bpy.types.Panel):
+    bl_label = "Display"
+    bl_idname = "VELOGROW_PT_display"
+    bl_options = {'DEFAULT_CLOSED'}
+
+    @classmethod
+    def poll(cls, context):
+        return _growth(context) is not None
+
+    def draw(self, context):
+        props = _growth(context).velogrow
+        col = self.layout.column()
+        col.prop(props, "point_radius")
+        col.prop(props, "show_edges")
+        col.prop(props, "color_mode")
+        if props.color_mode == 'VELOCITY':
+            col.prop(props, "color_max_speed")
+
+
+class VELOGROW_PT_operators(_GrowPanel, bpy.types.Panel):
+    bl_label = "Operators"
+    bl_idname = "VELOGROW_PT_operators"
+
+    @classmethod
+    def poll(cls, context):
+        return _growth(context) is not None
+
+    def draw(self, context):
+        st = context.scene.velogrow
+        obj = _growth(context)
+        layout = self.layout
+        col = layout.column(align=True)
+        col.prop(st, "limit")
+        if st.limit == 'GROUP':
+            col.prop_search(st, "vertex_group", obj, "vertex_groups", text="Group")
+        col = layout.column(align=True)
+        col.prop(st, "speed")
+        row = col.row(align=True)
+        row.operator("velogrow.inflate").speed = st.speed
+        op = row.operator("velogrow.pull")
+        op.speed, op.direction_mode, op.direction = st.speed, st.direction_mode, st.direction
+        if st.target is not None:
+            op.target = st.target.name
+        col.prop(st, "direction_mode")
+        if st.direction_mode == 'AXIS':
+            col.prop(st, "direction", text="")
+        elif st.direction_mode == 'EMPTY':
+            col.prop(st, "target")
+        grid = layout.grid_flow(columns=2, align=True)
+        grid.operator("velogrow.gravity")
+        grid.operator("velogrow.twist")
+        grid.operator("velogrow.roughen")
+        grid.operator("velogrow.voronoi")
+        op = grid.operator("velogrow.gaussian")
+        op.location = context.scene.cursor.location
+        op = grid.operator("velogrow.thorn")
+        op.location = context.scene.cursor.location
+        op = grid.operator("velogrow.crater")
+        op.location = context.scene.cursor.location
+        op = grid.operator("velogrow.crack")
+        op.location = context.scene.cursor.location
+        row = layout.row(align=True)
+        row.prop(st, "paint_color", text="")
+        row.operator("velogrow.paint").color = st.paint_color
+        layout.operator("velogrow.erase", icon='X')
+        layout.label(text="Point operators act at the 3D cursor", icon='PIVOT_CURSOR')
+
+
+class VELOGROW_PT_bake(_GrowPanel, bpy.types.Panel):
+    bl_label = "Bake"
+    bl_idname = "VELOGROW_PT_bake"
+
+    @classmethod
+    def poll(cls, context):
+        return _growth(context) is not None
+
+    def draw(self, context):
+        st = context.scene.velogrow
+        layout = self.layout
+        layout.prop(st, "bake_decimate")
+        layout.operator("velogrow.bake", icon='MESH_DATA')
+        col = layout.column(align=True)
+        row = col.row(align=True)
+        row.prop(st, "bake_every")
+        row.prop(st, "bake_count")
+        col.operator("velogrow.bake_sequence", icon='RENDER_ANIMATION')
+
+
+CLASSES = (VELOGROW_PT_create, VELOGROW_PT_run, VELOGROW_PT_display, VELOGROW_PT_operators,
+           VELOGROW_PT_bake)

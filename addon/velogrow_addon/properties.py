@@ -1,0 +1,143 @@
+"""Properties: per growth object (obj.velogrow) and the Grow panel's settings
+(scene.velogrow). Lengths of operators are in surface units (point spacings)."""
+
+import bpy
+from bpy.props import (BoolProperty, CollectionProperty, EnumProperty, FloatProperty,
+                       FloatVectorProperty, IntProperty, PointerProperty, StringProperty)
+
+from . import bridge, native
+
+LIMITS = [('ALL', "All Points", "Apply to every point"),
+          ('SELECTION', "Selection", "Apply to the points selected in Edit Mode"),
+          ('GROUP', "Vertex Group", "Apply to the points of a vertex group")]
+
+
+def _display_changed(self, context):
+    obj = self.id_data
+    if bridge.is_growth(obj):
+        bridge.update_display(obj)
+        try:
+            sess = bridge.session_for(obj)
+            if not sess.busy:
+                bridge.stream(obj, sess)
+        except Exception:  # display settings never raise into the UI
+            pass
+
+
+class VELOGROW_PG_object(bpy.types.PropertyGroup):
+    is_growth: BoolProperty(name="Growth Object", default=False)
+    uid: StringProperty(name="Session", default="")
+    revision: IntProperty(name="Revision", default=0,
+                          description="Which stored state the object holds (undo compares it)")
+    point_radius: FloatProperty(name="Point Radius", default=0.35, min=0.01, soft_max=2.0,
+                                description="Radius of the rendered points, in point spacings",
+                                update=_display_changed)
+    show_edges: BoolProperty(name="Show Edges", default=False,
+                             description="Show the volatile edges as a wireframe (costs a "
+                             "full mesh rebuild every tick)", update=_display_changed)
+    color_mode: EnumProperty(name="Colors", items=[
+        ('VELOCITY', "Velocity", "Color by speed, as the thesis renders growth"),
+        ('SURFACE', "Surface", "The surface's own colors (painted by operators and recipes)")],
+        default='VELOCITY', update=_display_changed)
+    color_max_speed: FloatProperty(name="Max Speed", default=0.0, min=0.0,
+                                   description="Speed shown brightest; 0 uses the fastest point",
+                                   update=_display_changed)
+    steps_per_tick: IntProperty(name="Steps per Tick", default=1, min=1, max=100)
+    tick_budget_ms: FloatProperty(name="Tick Budget (ms)", default=60.0, min=1.0, max=10000.0,
+                                  description="A tick stops stepping after this long "
+                                  "(at least one step)")
+    stop_time: FloatProperty(name="Stop at Time", default=0.0, min=0.0,
+                             description="Stop the run at this simulated time (s); 0: never")
+    max_points: IntProperty(name="Point Budget", default=2_000_000, min=10,
+                            description="Stop the run before the surface exceeds this many points")
+    running: BoolProperty(name="Running", default=False, options={'SKIP_SAVE'})
+    status: StringProperty(name="Status", default="", options={'SKIP_SAVE'})
+    recipe: StringProperty(name="Recipe", default="")
+
+
+def _recipe_items(self, context):
+    vg = native.load()
+    if vg is None:
+        return [('NONE', "(velogrow not loaded)", "")]
+    return [(n, n.replace("_", " ").title(), vg.recipes.describe(n)["summary"])
+            for n in vg.recipes.list()]
+
+
+class VELOGROW_PG_recipe_param(bpy.types.PropertyGroup):
+    value: FloatProperty(name="Value")
+    low: FloatProperty()
+    high: FloatProperty()
+    integer: BoolProperty()
+    doc: StringProperty()
+
+
+def _recipe_changed(self, context):
+    fill_recipe_params(self)
+
+
+def fill_recipe_params(settings):
+    """Rebuilds the parameter list of the chosen recipe from its description."""
+    vg = native.load()
+    settings.recipe_params.clear()
+    if vg is None or settings.recipe in ("", "NONE"):
+        return
+    for name, p in vg.recipes.describe(settings.recipe)["params"].items():
+        item = settings.recipe_params.add()
+        item.name = name
+        item.value = p["default"]
+        item.low, item.high = p["range"]
+        item.integer = p["type"] == "int"
+        item.doc = p["doc"]
+
+
+class VELOGROW_PG_settings(bpy.types.PropertyGroup):
+    seed_kind: EnumProperty(name="Seed", items=[
+        ('SPHERE', "Sphere", "A closed sphere"),
+        ('DISC', "Disc", "An open disc (one boundary loop)"),
+        ('PLANE', "Plane", "An open square"),
+        ('SELECTED', "Selected Mesh", "The selected mesh object, in its place")],
+        default='SPHERE')
+    seed_size: FloatProperty(name="Size", default=2.0, min=0.001, unit='LENGTH',
+                             description="Diameter of the seed (Blender's default objects are 2 m)")
+    spacing_fraction: FloatProperty(name="Spacing", default=1.0 / 40.0, min=1e-4, max=0.5,
+                                    description="Point spacing as a fraction of the seed's size",
+                                    precision=4)
+    spacing: FloatProperty(name="Point Spacing", default=0.0, min=0.0, unit='LENGTH',
+                           description="Absolute point spacing; 0 uses the fraction of the size")
+    recipe: EnumProperty(name="Model", items=_recipe_items, update=_recipe_changed)
+    recipe_seed: IntProperty(name="Seed", default=0, min=0)
+    recipe_size: FloatProperty(name="Size", default=2.0, min=0.001, unit='LENGTH',
+                               description="About how large the grown model will be")
+    recipe_params: CollectionProperty(type=VELOGROW_PG_recipe_param)
+    # operator settings shared by the panel's buttons (remembered per scene)
+    limit: EnumProperty(name="Limit", items=LIMITS, default='ALL')
+    vertex_group: StringProperty(name="Vertex Group", default="")
+    speed: FloatProperty(name="Speed", default=1.0, soft_min=-5.0, soft_max=5.0)
+    direction_mode: EnumProperty(name="Direction", items=[
+        ('AXIS', "Axis", "A fixed direction"), ('VIEW', "View", "Away from the viewer"),
+        ('EMPTY', "Empty", "Towards the chosen object")], default='AXIS')
+    direction: FloatVectorProperty(name="Axis", default=(0.0, 0.0, 1.0), size=3)
+    target: PointerProperty(name="Target", type=bpy.types.Object)
+    paint_color: FloatVectorProperty(name="Color", subtype='COLOR', default=(0.8, 0.2, 0.1),
+                                     min=0.0, max=1.0, size=3)
+    bake_decimate: IntProperty(name="Decimate to Faces", default=0, min=0,
+                               description="Target face count of the baked mesh; 0 keeps all")
+    bake_every: IntProperty(name="Every k Steps", default=5, min=1)
+    bake_count: IntProperty(name="Frames", default=10, min=1, max=1000)
+
+
+CLASSES = (VELOGROW_PG_object, VELOGROW_PG_recipe_param, VELOGROW_PG_settings)
+
+
+def register():
+    for c in CLASSES:
+        bpy.utils.register_class(c)
+    bpy.types.Object.velogrow = PointerProperty(type=VELOGROW_PG_object)
+    bpy.types.Scene.velogrow = PointerProperty(type=VELOGROW_PG_settings)
+
+
+def unregister():
+    del bpy.types.Scene.velogrow
+    del bpy.types.Object.velogrow
+    for c in reversed(CLASSES):
+        bpy.utils.unregister_class(c)

@@ -1,0 +1,275 @@
+"""A growth object's live simulation, without bpy.
+
+A Session owns one velogrow.Surface and the program that drives it: free
+growth (step with the current velocities) or a recipe of the model library
+(its stages and operators fire on their own). Steps run in a worker thread,
+so the step (which releases the GIL) never freezes Blender's UI; the main
+thread reads or changes the surface only while the session is idle.
+
+The state round-trips through bytes (Session.to_state / Session.from_state),
+which is how it lives in the .blend file and in undo steps. A recipe that was
+interrupted resumes by replaying its first steps deterministically (same seed,
+same surface) and then continuing.
+"""
+
+import json
+import threading
+import time
+
+from . import native
+
+
+class SessionError(RuntimeError):
+    """A problem the user can act on (shown with self.report)."""
+
+
+class _Abort(Exception):
+    pass
+
+
+class FreeGrowth:
+    """Steps the surface with its current velocities."""
+
+    kind = "free"
+    finished = False
+
+    def __init__(self, surface):
+        self.surface = surface
+
+    def advance(self, n, budget_s, stop):
+        t0 = time.perf_counter()
+        done = 0
+        while done < n and not stop.is_set():
+            self.surface.step()
+            done += 1
+            if budget_s is not None and time.perf_counter() - t0 > budget_s:
+                break
+        return done
+
+    def describe(self):
+        return {"kind": "free"}
+
+    def close(self):
+        pass
+
+
+class RecipeProgram:
+    """Runs velogrow.recipes.build in its own thread, one step at a time.
+
+    After every step the recipe thread blocks in the progress callback until
+    the next step is allowed, so between steps the surface is quiescent and
+    the main thread may read it (stream) or change it (apply an operator).
+    ``skip`` steps are replayed without pausing (resume after reopening).
+    """
+
+    kind = "recipe"
+
+    def __init__(self, name, seed, params, skip=0):
+        vg = native.load()
+        vg.recipes.describe(name)  # raises InvalidInputError for an unknown recipe
+        self.name, self.seed, self.params = name, int(seed), dict(params)
+        self.skip = int(skip)
+        self.steps = 0
+        self.finished = False
+        self.error = None
+        self.surface = None
+        self._target = max(self.skip, 1)
+        self._abort = False
+        self._cv = threading.Condition()
+        self._thread = threading.Thread(target=self._main, name="velogrow-recipe", daemon=True)
+        self._thread.start()
+
+    def _main(self):
+        vg = native.load()
+        try:
+            s = vg.recipes.build(self.name, self.seed, progress=self._progress, **self.params)
+            with self._cv:
+                self.surface = s
+        except _Abort:
+            pass
+        except Exception as exc:  # reported by advance()
+            with self._cv:
+                self.error = exc
+        finally:
+            with self._cv:
+                self.finished = True
+                self._cv.notify_all()
+
+    def _progress(self, s):
+        with self._cv:
+            self.surface = s
+            self.steps += 1
+            self._cv.notify_all()
+            while self.steps >= self._target and not self._abort:
+                self._cv.wait()
+            if self._abort:
+                raise _Abort()
+
+    def wait_ready(self):
+        """Blocks until the first allowed steps (or the replay) are done."""
+        with self._cv:
+            while self.steps < self._target and not self.finished:
+                self._cv.wait()
+            if self.error is not None:
+                raise SessionError(f"recipe '{self.name}' failed: {self.error}")
+
+    def advance(self, n, budget_s, stop):
+        self.wait_ready()
+        t0 = time.perf_counter()
+        done = 0
+        while done < n and not stop.is_set() and not self.finished:
+            with self._cv:
+                self._target = self.steps + 1
+                self._cv.notify_all()
+                while self.steps < self._target and not self.finished:
+                    self._cv.wait()
+                if self.error is not None:
+                    raise SessionError(f"recipe '{self.name}' failed: {self.error}")
+            if self.steps >= self._target:
+                done += 1
+            if budget_s is not None and time.perf_counter() - t0 > budget_s:
+                break
+        return done
+
+    def describe(self):
+        return {"kind": "recipe", "name": self.name, "seed": self.seed, "params": self.params,
+                "steps": self.steps, "finished": self.finished}
+
+    def close(self):
+        with self._cv:
+            self._abort = True
+            self._cv.notify_all()
+        self._thread.join(timeout=5.0)
+
+
+class Session:
+    """One growth object's surface, program and worker."""
+
+    def __init__(self, surface=None, program=None):
+        if program is None:
+            if surface is None:
+                raise SessionError("a session needs a surface or a recipe")
+            program = FreeGrowth(surface)
+        self.program = program
+        self._surface = surface
+        self.revision = 0
+        self.touched = False  # an operator was applied by hand during a recipe
+        self._worker = None
+        self._stop = threading.Event()
+        self._result = None  # (steps, seconds) of the last batch
+        self._error = None
+        self.last_batch = (0, 0.0)
+
+    # -- the surface -----------------------------------------------------------
+    @property
+    def surface(self):
+        self._require_idle()
+        if self.program.kind == "recipe":
+            self.program.wait_ready()
+            if self.program.surface is not None:
+                self._surface = self.program.surface
+        return self._surface
+
+    def replace_surface(self, surface):
+        """Sets a new surface (undo, reload); the recipe, if any, is dropped."""
+        self.wait()
+        self.program.close()
+        self.program = FreeGrowth(surface)
+        self._surface = surface
+
+    # -- running ---------------------------------------------------------------
+    @property
+    def busy(self):
+        return self._worker is not None and self._worker.is_alive()
+
+    def _require_idle(self):
+        if self.busy:
+            raise SessionError("the growth is stepping; wait for the step to finish")
+
+    def start(self, n, budget_s=None):
+        """Starts up to n steps in the worker (stopping early past budget_s)."""
+        self._require_idle()
+        self.collect()
+        surface = self.surface  # resolves the recipe's surface
+        if self.program.finished and self.program.kind == "recipe":
+            self.program = FreeGrowth(surface)
+        self._stop.clear()
+
+        def work():
+            t0 = time.perf_counter()
+            try:
+                done = self.program.advance(int(n), budget_s, self._stop)
+                self._result = (done, time.perf_counter() - t0)
+            except BaseException as exc:  # handed to the main thread by collect()
+                self._error = exc
+                self._result = (0, time.perf_counter() - t0)
+
+        self._worker = threading.Thread(target=work, name="velogrow-step", daemon=True)
+        self._worker.start()
+
+    def collect(self):
+        """The (steps, seconds) of the finished batch, or None; re-raises its error."""
+        if self.busy or self._worker is None:
+            return None
+        self._worker = None
+        result, self._result = self._result, None
+        if result is not None:
+            self.last_batch = result
+        err, self._error = self._error, None
+        if err is not None:
+            if isinstance(err, SessionError):
+                raise err
+            raise SessionError(f"the step failed: {err}") from err
+        return result
+
+    def wait(self):
+        if self._worker is not None:
+            self._worker.join()
+        return self.collect()
+
+    def stop(self):
+        self._stop.set()
+        return self.wait()
+
+    def step(self, n=1):
+        """Runs n steps now (the tick function in background mode, tests)."""
+        self.start(n)
+        return self.wait()
+
+    @property
+    def recipe_finished(self):
+        return self.program.kind == "recipe" and self.program.finished
+
+    def close(self):
+        self._stop.set()
+        if self._worker is not None:
+            self._worker.join(timeout=10.0)
+        self.program.close()
+
+    # -- state -----------------------------------------------------------------
+    def to_state(self):
+        """(surface bytes, program JSON) of the idle session."""
+        s = self.surface
+        prog = self.program.describe()
+        prog["touched"] = self.touched
+        return s.to_bytes(), json.dumps(prog)
+
+    @classmethod
+    def from_state(cls, data, program_json):
+        vg = native.load()
+        try:
+            surface = vg.Surface.from_bytes(bytes(data))
+        except Exception as exc:
+            raise SessionError(f"the stored growth state is unreadable: {exc}") from exc
+        try:
+            prog = json.loads(program_json or '{"kind": "free"}')
+        except ValueError:
+            prog = {"kind": "free"}
+        if (prog.get("kind") == "recipe" and not prog.get("finished")
+                and not prog.get("touched")):
+            program = RecipeProgram(prog["name"], prog["seed"], prog.get("params", {}),
+                                    skip=prog.get("steps", 0))
+            sess = cls(surface, program)
+            sess._replayed_from = surface
+            return sess
+        return cls(surface)

@@ -1,0 +1,91 @@
+"""The tick: one timer event of a run, as a plain function.
+
+The modal Grow operator calls tick(obj) on every timer event; background
+mode and the tests call tick(obj, wait=True), which does one whole batch and
+streams it, so both exercise the same code.
+"""
+
+import time
+from dataclasses import dataclass
+
+from . import bridge
+
+
+@dataclass
+class TickReport:
+    state: str  # 'STEPPING' (batch in flight), 'STEPPED' (batch streamed), 'STOPPED'
+    steps: int = 0
+    sim_s: float = 0.0  # worker time of the batch
+    transfer_s: float = 0.0  # streaming into Blender
+    points: int = 0
+    message: str = ""
+
+
+#: uid -> (wall-clock start of the run, steps in the run)
+_runs = {}
+
+
+def begin_run(obj):
+    _runs[obj.velogrow.uid] = [time.perf_counter(), 0]
+
+
+def end_run(obj):
+    return _runs.pop(obj.velogrow.uid, None)
+
+
+def run_rate(obj):
+    r = _runs.get(obj.velogrow.uid)
+    if not r:
+        return 0.0, 0.0
+    el = time.perf_counter() - r[0]
+    return el, (r[1] / el if el > 0 else 0.0)
+
+
+def _stop_reason(obj, sess):
+    props = obj.velogrow
+    s = sess.surface
+    if sess.recipe_finished:
+        return f"the recipe finished at t = {s.time:.1f} s"
+    if props.stop_time > 0.0 and s.time >= props.stop_time - 1e-6:
+        return f"stop time {props.stop_time:g} s reached"
+    # Stop before the budget is exceeded: growth per step is below 10% here.
+    if s.num_points * 1.1 > props.max_points:
+        return (f"point budget reached: {s.num_points:,} points (budget "
+                f"{props.max_points:,}); raise it under Run to continue")
+    return ""
+
+
+def tick(obj, wait=False):
+    """Advances the growth object one batch; returns a TickReport.
+
+    Not waiting: collects a finished batch (streams it) and starts the next;
+    returns 'STEPPING' while a batch is in flight, so the UI stays free.
+    Raises SessionError for problems to report (a failed step).
+    """
+    props = obj.velogrow
+    sess = bridge.session_for(obj)
+    if sess.busy and not wait:
+        return TickReport('STEPPING')
+    report = TickReport('STEPPED')
+    result = sess.wait() if wait else sess.collect()
+    if result is not None:
+        report.steps, report.sim_s = result
+        t0 = time.perf_counter()
+        report.points = bridge.stream(obj, sess)
+        report.transfer_s = time.perf_counter() - t0
+        r = _runs.get(props.uid)
+        if r:
+            r[1] += report.steps
+    reason = _stop_reason(obj, sess)
+    if reason:
+        report.state, report.message = 'STOPPED', reason
+        return report
+    sess.start(props.steps_per_tick, props.tick_budget_ms / 1000.0)
+    if wait:
+        report.steps, report.sim_s = sess.wait()
+        t0 = time.perf_counter()
+        report.points = bridge.stream(obj, sess)
+        report.transfer_s = time.perf_counter() - t0
+    elif result is None:
+        report.state = 'STEPPING'
+    return report
