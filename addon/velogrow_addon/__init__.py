@@ -21,21 +21,23 @@ from . import native  # noqa: E402
 native.load()
 
 from . import (handlers, operators_growth, operators_shape, panels, preferences,  # noqa: E402
-               properties)
+               properties, tools)
 
 _CLASSES = (preferences.CLASSES + operators_growth.CLASSES + operators_shape.CLASSES +
-            panels.CLASSES)
+            panels.CLASSES + tools.CLASSES)
 
 
 def register():
     properties.register()
     for c in _CLASSES:
         bpy.utils.register_class(c)
+    tools.register_tools()
     handlers.register()
 
 
 def unregister():
     handlers.unregister()
+    tools.unregister_tools()
     for c in reversed(_CLASSES):
         bpy.utils.unregister_class(c)
     properties.unregister()

@@ -9,6 +9,7 @@ the thesis' units); the object's scale holds the real spacing, so recipes and
 operator parameters look the same at any size.
 """
 
+import base64
 import uuid
 
 import bpy
@@ -20,6 +21,7 @@ from .session import Session, SessionError
 
 STATE_KEY = "velogrow_state"
 PROGRAM_KEY = "velogrow_program"
+STATE_PREFIX = "velogrow-b64:"
 COLOR_ATTR = "velogrow_color"
 GROUP_PREFIX = "velogrow points"
 
@@ -48,11 +50,22 @@ def session_for(obj):
     if sess is None:
         if STATE_KEY not in obj:
             raise SessionError(f"'{obj.name}' has no stored growth state")
-        sess = Session.from_state(obj[STATE_KEY], obj.get(PROGRAM_KEY, ""))
+        sess = Session.from_state(stored_state(obj), obj.get(PROGRAM_KEY, ""))
         sess.revision = props.revision
         _sessions[props.uid] = sess
     sess.owner = obj.name
     return sess
+
+
+def stored_state(obj):
+    """The surface bytes stored in the object."""
+    raw = obj[STATE_KEY]
+    if isinstance(raw, str) and raw.startswith(STATE_PREFIX):
+        try:
+            return base64.b64decode(raw[len(STATE_PREFIX):], validate=True)
+        except ValueError as exc:
+            raise SessionError(f"the stored growth state is unreadable: {exc}") from exc
+    return raw.encode("latin-1") if isinstance(raw, str) else bytes(raw)
 
 
 def register_session(obj, sess):
@@ -64,7 +77,8 @@ def register_session(obj, sess):
 def save_state(obj, sess):
     """Writes the idle session into the object (the .blend and undo hold it)."""
     data, prog = sess.to_state()
-    obj[STATE_KEY] = data
+    # Base64: Blender 4.x truncates byte strings at a NUL when it writes them.
+    obj[STATE_KEY] = STATE_PREFIX + base64.b64encode(data).decode("ascii")
     obj[PROGRAM_KEY] = prog
     sess.revision = max(sess.revision, obj.velogrow.revision) + 1
     obj.velogrow.revision = sess.revision

@@ -287,6 +287,152 @@ class VELOGROW_OT_crack(_Located, _ShapeOperator, bpy.types.Operator):
         return f"crack over {int(np.count_nonzero(r.selected))} points"
 
 
+class BranchGrowth:
+    """A session's program with branch nets (thesis 7.3, figure 7.28) placed by hand.
+
+    Wraps the free growth: before every step each branch's moving ball sets
+    the velocities of the points inside it (blended with theirs over its
+    shell), its Petri net steps with the surface, and a finished branch's
+    points come to rest. Vectorised numpy per step; runs in the session's
+    worker thread like FreeGrowth.
+    """
+
+    kind = "free"
+    finished = False
+
+    def __init__(self, inner):
+        self.inner = inner
+        self.branches = []
+
+    @property
+    def surface(self):
+        return self.inner.surface
+
+    @surface.setter
+    def surface(self, s):
+        self.inner.surface = s
+
+    @property
+    def over_budget(self):
+        return getattr(self.inner, "over_budget", False)
+
+    def add(self, branch):
+        self.branches.append(branch)
+
+    @property
+    def live(self):
+        return [b for b in self.branches if b.state != "finished"]
+
+    def _one_step(self, s):
+        live = self.live
+        if live:
+            p = s.positions.astype(np.float64)
+            v = s.velocities.astype(np.float64)
+            add = np.zeros_like(p)
+            weight = np.zeros(len(p))
+            for b in live:
+                speed = b.speed * (0.6 if b.state == "grow_half_sphere" else 1.0)
+                vb = b.velocity(p, s.params.dt)
+                if vb is None or speed <= 0.0:
+                    continue
+                add += vb
+                weight += np.sqrt(np.einsum("ij,ij->i", vb, vb)) / speed
+            w = np.clip(weight, 0.0, 1.0)[:, None]
+            s.velocities = np.ascontiguousarray(v * (1.0 - w) + add, dtype=np.float32)
+            for b in live:
+                b.net.before_step(s)
+        s.step()
+        for b in live:
+            b.net.advance(s)
+            if b.state == "finished":  # its points come to rest
+                p = s.positions.astype(np.float64)
+                d = np.linalg.norm(p - b.centre, axis=1)
+                w = 1.0 - np.clip((d - b.radius) / max(b.shell, 1e-6), 0.0, 1.0)
+                s.velocities = np.ascontiguousarray(s.velocities * (1.0 - w)[:, None],
+                                                    dtype=np.float32)
+
+    def advance(self, n, budget_s, stop, max_points=None):
+        import time
+        t0 = time.perf_counter()
+        done = 0
+        while done < n and not stop.is_set():
+            # As FreeGrowth: a step past the point budget is undone.
+            backup = None
+            if max_points and 2 * self.surface.num_points > max_points:
+                backup = self.surface.copy()
+            self._one_step(self.surface)
+            if backup is not None and self.surface.num_points > max_points:
+                self.surface = backup
+                self.inner.over_budget = True
+                break
+            done += 1
+            if budget_s is not None and time.perf_counter() - t0 > budget_s:
+                break
+        return done
+
+    def describe(self):
+        d = self.inner.describe()
+        d["branches"] = [{"k": b.k, "state": b.state, "centre": [float(x) for x in b.centre]}
+                         for b in self.branches]
+        return d
+
+    def close(self):
+        self.inner.close()
+
+
+class VELOGROW_OT_branch_net(_Located, _ShapeOperator, bpy.types.Operator):
+    """Branch: a Petri net (thesis figure 7.28) grows a branch out of the surface at a point"""
+    bl_idname = "velogrow.branch_net"
+    bl_label = "Branch Net"
+    radius: FloatProperty(name="Radius", default=2.2, min=0.5, soft_max=6.0,
+                          description="Radius of the branch, in point spacings")
+    speed: FloatProperty(name="Speed", default=1.0, min=0.05, soft_max=3.0)
+    grow_steps: IntProperty(name="Bud Steps", default=12, min=1, max=10000,
+                            description="Steps growing the half sphere (the bud)")
+    out_steps: IntProperty(name="Out Steps", default=25, min=1, max=10000,
+                           description="Steps growing the branch straight out")
+    angle: FloatProperty(name="Turn Up", default=1.1, min=0.0, max=math.pi / 2,
+                         subtype='ANGLE', description="How far the branch turns upwards")
+    angular_speed: FloatProperty(name="Turn Speed", default=0.5, min=0.01, subtype='ANGLE')
+    up_steps: IntProperty(name="Up Steps", default=50, min=0, max=10000,
+                          description="Steps growing upwards after the turn")
+
+    def apply(self, context, obj, s, mask):
+        from .session import FreeGrowth
+        sess = bridge.session_for(obj)
+        prog = sess.program
+        if prog.kind == "recipe" and not prog.finished:
+            raise SessionError("a branch net needs free growth: let the recipe finish first")
+        if not isinstance(prog, BranchGrowth):
+            inner = prog if prog.kind == "free" else FreeGrowth(s)
+            inner.surface = s
+            prog = BranchGrowth(inner)
+            sess.program = prog
+        centre = self.centre(obj, s)
+        p = s.positions
+        if mask is not None:
+            idx = np.flatnonzero(np.asarray(mask, dtype=bool))
+            if len(idx) == 0:
+                raise SessionError("the limit holds no points")
+        else:
+            idx = np.arange(len(p))
+        best = int(idx[np.argmin(np.einsum("ij,ij->i", p[idx] - centre, p[idx] - centre))])
+        out = np.asarray(s.normals[best], dtype=np.float64)
+        if not np.all(np.isfinite(out)) or np.linalg.norm(out) < 1e-9:
+            raise SessionError("no surface normal at that point")
+        k = 0
+        while f"branch{k}" in s.channels:
+            k += 1
+        branching = native.vg.recipes.branching
+        b = branching.Branch(k, s, p[best].astype(np.float64), out, self.radius, self.speed,
+                             grow_steps=self.grow_steps, out_steps=self.out_steps,
+                             angle=self.angle, angular_speed=self.angular_speed,
+                             up_steps=self.up_steps)
+        prog.add(b)
+        return f"branch net {k} at point {best}"
+
+
 CLASSES = (VELOGROW_OT_inflate, VELOGROW_OT_pull, VELOGROW_OT_gaussian, VELOGROW_OT_gravity,
            VELOGROW_OT_twist, VELOGROW_OT_roughen, VELOGROW_OT_voronoi, VELOGROW_OT_erase,
-           VELOGROW_OT_paint, VELOGROW_OT_thorn, VELOGROW_OT_crater, VELOGROW_OT_crack)
+           VELOGROW_OT_paint, VELOGROW_OT_thorn, VELOGROW_OT_crater, VELOGROW_OT_crack,
+           VELOGROW_OT_branch_net)

@@ -36,11 +36,20 @@ class FreeGrowth:
     def __init__(self, surface):
         self.surface = surface
 
-    def advance(self, n, budget_s, stop):
+    def advance(self, n, budget_s, stop, max_points=None):
         t0 = time.perf_counter()
         done = 0
         while done < n and not stop.is_set():
+            # Near the point budget, keep a copy: a step that would exceed it
+            # is undone and the batch ends (the tick then reports the budget).
+            backup = None
+            if max_points and 2 * self.surface.num_points > max_points:
+                backup = self.surface.copy()
             self.surface.step()
+            if backup is not None and self.surface.num_points > max_points:
+                self.surface = backup
+                self.over_budget = True
+                break
             done += 1
             if budget_s is not None and time.perf_counter() - t0 > budget_s:
                 break
@@ -113,7 +122,7 @@ class RecipeProgram:
             if self.error is not None:
                 raise SessionError(f"recipe '{self.name}' failed: {self.error}")
 
-    def advance(self, n, budget_s, stop):
+    def advance(self, n, budget_s, stop, max_points=None):
         self.wait_ready()
         t0 = time.perf_counter()
         done = 0
@@ -164,7 +173,9 @@ class Session:
     @property
     def surface(self):
         self._require_idle()
-        if self.program.kind == "recipe":
+        if self.program.kind == "free":
+            self._surface = self.program.surface  # a budget rollback replaces it
+        elif self.program.kind == "recipe":
             self.program.wait_ready()
             if self.program.surface is not None:
                 self._surface = self.program.surface
@@ -186,7 +197,7 @@ class Session:
         if self.busy:
             raise SessionError("the growth is stepping; wait for the step to finish")
 
-    def start(self, n, budget_s=None):
+    def start(self, n, budget_s=None, max_points=None):
         """Starts up to n steps in the worker (stopping early past budget_s)."""
         self._require_idle()
         self.collect()
@@ -198,7 +209,7 @@ class Session:
         def work():
             t0 = time.perf_counter()
             try:
-                done = self.program.advance(int(n), budget_s, self._stop)
+                done = self.program.advance(int(n), budget_s, self._stop, max_points)
                 self._result = (done, time.perf_counter() - t0)
             except BaseException as exc:  # handed to the main thread by collect()
                 self._error = exc

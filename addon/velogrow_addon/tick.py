@@ -48,8 +48,10 @@ def _stop_reason(obj, sess):
         return f"the recipe finished at t = {s.time:.1f} s"
     if props.stop_time > 0.0 and s.time >= props.stop_time - 1e-6:
         return f"stop time {props.stop_time:g} s reached"
-    # Stop before the budget is exceeded: growth per step is below 10% here.
-    if s.num_points * 1.1 > props.max_points:
+    # Stop before the budget is exceeded, predicting the next batch from the
+    # growth of the last one (and at least 5%).
+    growth = max(getattr(sess, "batch_growth", 1.0), 1.05)
+    if getattr(sess.program, "over_budget", False) or s.num_points * growth > props.max_points:
         return (f"point budget reached: {s.num_points:,} points (budget "
                 f"{props.max_points:,}); raise it under Run to continue")
     return ""
@@ -71,7 +73,10 @@ def tick(obj, wait=False):
     if result is not None:
         report.steps, report.sim_s = result
         t0 = time.perf_counter()
+        before = getattr(sess, "last_points", 0)
         report.points = bridge.stream(obj, sess)
+        if before:
+            sess.batch_growth = report.points / before
         report.transfer_s = time.perf_counter() - t0
         r = _runs.get(props.uid)
         if r:
@@ -80,11 +85,14 @@ def tick(obj, wait=False):
     if reason:
         report.state, report.message = 'STOPPED', reason
         return report
-    sess.start(props.steps_per_tick, props.tick_budget_ms / 1000.0)
+    sess.start(props.steps_per_tick, props.tick_budget_ms / 1000.0, props.max_points)
     if wait:
         report.steps, report.sim_s = sess.wait()
         t0 = time.perf_counter()
+        before = getattr(sess, "last_points", 0)
         report.points = bridge.stream(obj, sess)
+        if before:
+            sess.batch_growth = report.points / before
         report.transfer_s = time.perf_counter() - t0
     elif result is None:
         report.state = 'STEPPING'

@@ -17,14 +17,20 @@ py::object make_error(py::module_ &m, const char *name, py::handle base, py::han
   return t;
 }
 
+// The translator cannot capture; it finds the classes on the module, held
+// here (pybind11's idiom for translators) because the module's import name
+// differs where it is bundled (the Blender add-on: <addon>.velogrow._core).
+PYBIND11_CONSTINIT py::gil_safe_call_once_and_store<py::object> module_storage;
+
 void raise(const char *type_name, const char *what) {
-  // The translator cannot capture; it finds the classes on the module.
-  py::object t = py::module_::import("velogrow._core").attr(type_name);
+  py::object t = module_storage.get_stored().attr(type_name);
   PyErr_SetString(t.ptr(), what);
 }
 } // namespace
 
 void bind_errors(py::module_ &m) {
+  module_storage.call_once_and_store_result(
+      [&m]() { return py::reinterpret_borrow<py::object>(m); });
   py::object base = py::reinterpret_steal<py::object>(PyErr_NewExceptionWithDoc(
       "velogrow.VelogrowError", "Base class of every error velogrow raises.", PyExc_Exception,
       nullptr));

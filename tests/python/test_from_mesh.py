@@ -383,3 +383,23 @@ def test_from_mesh_surface_can_grow():
     s.step(10)
     s.check()
     assert s.num_points > n0
+
+
+def test_parts_touching_at_a_vertex_are_split_there():
+    # Two closed boxes sharing one corner: two fans meet at that vertex.
+    # (Blender's monkey has such vertices.) Each box becomes its own part.
+    import velogrow as vg
+    box_v = np.array([[x, y, z] for x in (0, 4) for y in (0, 4) for z in (0, 4)], dtype=np.float32)
+    quads = [[0, 1, 3, 2], [4, 6, 7, 5], [0, 4, 5, 1], [2, 3, 7, 6], [0, 2, 6, 4], [1, 5, 7, 3]]
+    v = np.vstack([box_v, box_v[1:] + 4.0])  # second box starts at the first's corner (4,4,4)
+    remap = np.array([7] + list(range(8, 15)))  # its vertex 0 is box one's vertex 7
+    faces = quads + [[int(remap[i]) for i in q] for q in quads]
+    s = vg.Surface.from_mesh(v, faces)
+    s.check()
+    p = s.positions
+    near = np.linalg.norm(p - 4.0, axis=1) < 1e-4
+    assert near.sum() == 2  # the shared corner became two points
+    i, j = np.flatnonzero(near)
+    e = {tuple(x) for x in s.edges.tolist()}
+    assert (min(i, j), max(i, j)) not in e  # ...that are not linked
+    assert p[:, 0].max() == pytest.approx(8.0, abs=1e-4)

@@ -401,7 +401,9 @@ std::vector<Part> orient(Soup &soup, std::vector<int32_t> &part_of) {
     if (parts[static_cast<std::size_t>(part_of[t])].closed &&
         parts[static_cast<std::size_t>(part_of[t])].volume < 0.0)
       std::swap(soup.tris[t][1], soup.tris[t][2]);
-  // Every vertex's triangles must form a single fan (disc or half-disc).
+  // Every vertex's triangles must form a single fan (disc or half-disc). A
+  // vertex where several fans meet (parts touching at a point, or welded
+  // duplicates, as in Blender's monkey) is split into one vertex per fan.
   const std::size_t np = soup.pos.size();
   std::vector<int32_t> start(np + 1, 0);
   for (const Tri &f : soup.tris)
@@ -409,41 +411,56 @@ std::vector<Part> orient(Soup &soup, std::vector<int32_t> &part_of) {
       ++start[static_cast<std::size_t>(v) + 1];
   for (std::size_t i = 0; i < np; ++i)
     start[i + 1] += start[i];
-  std::vector<std::pair<int32_t, int32_t>> arcs(static_cast<std::size_t>(start[np]));
+  struct Arc {
+    int32_t from, to, tri, corner;
+  };
+  std::vector<Arc> arcs(static_cast<std::size_t>(start[np]));
   std::vector<int32_t> fill(start.begin(), start.end() - 1);
-  for (const Tri &f : soup.tris)
+  for (std::size_t t = 0; t < nt; ++t) {
+    const Tri &f = soup.tris[t];
     for (int c = 0; c < 3; ++c)
-      arcs[static_cast<std::size_t>(fill[static_cast<std::size_t>(f[c])]++)] = {f[(c + 1) % 3],
-                                                                                f[(c + 2) % 3]};
-  std::vector<int32_t> targets;
+      arcs[static_cast<std::size_t>(fill[static_cast<std::size_t>(f[c])]++)] = {
+          f[(c + 1) % 3], f[(c + 2) % 3], static_cast<int32_t>(t), c};
+  }
+  std::vector<int32_t> root;
+  auto find = [&root](int32_t i) {
+    while (root[static_cast<std::size_t>(i)] != i)
+      i = root[static_cast<std::size_t>(i)] =
+          root[static_cast<std::size_t>(root[static_cast<std::size_t>(i)])];
+    return i;
+  };
   for (std::size_t v = 0; v < np; ++v) {
     const auto b = arcs.begin() + start[v], e = arcs.begin() + start[v + 1];
-    std::sort(b, e);
-    targets.clear();
-    for (auto it = b; it != e; ++it)
-      targets.push_back(it->second);
-    std::sort(targets.begin(), targets.end());
-    int32_t first = b->first;
-    int starts = 0;
-    for (auto it = b; it != e; ++it)
-      if (!std::binary_search(targets.begin(), targets.end(), it->first) && starts++ == 0)
-        first = it->first;
-    // Walk the fan from its start; it must visit every arc.
-    std::size_t walked = 0;
-    int32_t cur = first;
-    const auto count = static_cast<std::size_t>(e - b);
-    while (walked < count) {
-      auto it = std::lower_bound(b, e, std::make_pair(cur, std::numeric_limits<int32_t>::min()));
-      if (it == e || it->first != cur)
-        break;
-      cur = it->second;
-      ++walked;
-      if (cur == first)
-        break;
+    const auto n = static_cast<int32_t>(e - b);
+    if (n < 2)
+      continue;
+    std::sort(b, e, [](const Arc &x, const Arc &y) { return x.from < y.from; });
+    root.resize(static_cast<std::size_t>(n));
+    for (int32_t i = 0; i < n; ++i)
+      root[static_cast<std::size_t>(i)] = i;
+    // Arc (a, b) continues into the arc leaving from b: the same fan.
+    for (int32_t i = 0; i < n; ++i) {
+      const auto it =
+          std::lower_bound(b, e, b[i].to, [](const Arc &x, int32_t key) { return x.from < key; });
+      if (it != e && it->from == b[i].to) {
+        const int32_t ri = find(i), rj = find(static_cast<int32_t>(it - b));
+        if (ri != rj)
+          root[static_cast<std::size_t>(std::max(ri, rj))] = std::min(ri, rj);
+      }
     }
-    if (starts > 1 || walked != count)
-      throw InvalidInput("the mesh is not manifold at vertex " + vdesc(static_cast<int32_t>(v)) +
-                         ": separate fans of polygons meet there (split the vertex or the parts)");
+    std::vector<int32_t> copy_of(static_cast<std::size_t>(n), -1);
+    for (int32_t i = 0; i < n; ++i) {
+      const int32_t r = find(i);
+      if (r == find(0))
+        continue; // the first fan keeps the vertex
+      auto &id = copy_of[static_cast<std::size_t>(r)];
+      if (id < 0) {
+        id = static_cast<int32_t>(soup.pos.size());
+        soup.pos.push_back(soup.pos[v]);
+        soup.origin.push_back(soup.origin[v]);
+      }
+      soup.tris[static_cast<std::size_t>(b[i].tri)][b[i].corner] = id;
+    }
   }
   return parts;
 }

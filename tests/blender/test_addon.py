@@ -1,0 +1,384 @@
+"""The add-on in a real Blender: install, seeds, ticks, operators, bake,
+save/reopen, recipes, undo, and errors reported instead of raised."""
+
+import os
+
+import bpy
+import numpy as np
+import pytest
+from mathutils import Vector
+
+from conftest import ROOT, growth, project_version
+
+
+def world_positions(obj):
+    p = np.empty(len(obj.data.vertices) * 3, dtype=np.float32)
+    obj.data.vertices.foreach_get("co", p)
+    m = np.array(obj.matrix_world)
+    return p.reshape(-1, 3) @ m[:3, :3].T + m[:3, 3]
+
+
+def assert_streamed(addon, obj):
+    sess = addon.bridge.session_for(obj)
+    s = sess.surface
+    np.testing.assert_array_equal(addon.bridge.streamed_positions(obj), s.positions)
+
+
+# --- install ----------------------------------------------------------------------
+
+
+def test_installed_add_on_loads_its_bundled_native_module(addon):
+    vg = addon.native.vg
+    assert vg is not None, addon.native.error
+    assert vg.__version__ == project_version()
+    installed = os.path.dirname(addon.__file__)
+    assert addon.native.origin.startswith(installed), addon.native.origin
+    assert not addon.native.origin.startswith(ROOT)
+    assert hasattr(bpy.ops.velogrow, "grow") and hasattr(bpy.ops.velogrow, "thorn")
+
+
+def test_missing_native_module_is_a_report_not_a_traceback(clean_scene, addon, monkeypatch):
+    monkeypatch.setattr(addon.native, "load", lambda: None)
+    monkeypatch.setattr(addon.native, "error", "velogrow could not be loaded. (test)")
+    with pytest.raises(RuntimeError, match="(?i)could not be loaded"):
+        bpy.ops.velogrow.new_growth(seed='SPHERE')
+    assert not bpy.data.objects
+
+
+# --- seeds --------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("seed", ["SPHERE", "DISC", "PLANE"])
+def test_seed_objects_stream_every_point(clean_scene, addon, seed):
+    bpy.context.scene.cursor.location = (1.0, -2.0, 0.5)
+    obj, sess = growth(addon, seed, size=2.0)
+    s = sess.surface
+    assert len(obj.data.vertices) == s.num_points > 500
+    assert_streamed(addon, obj)
+    # A 2 m seed grows at a 5 cm spacing (a fortieth of its size).
+    assert obj.scale[0] == pytest.approx(0.05)
+    w = world_positions(obj)
+    centre = (w.min(axis=0) + w.max(axis=0)) / 2
+    np.testing.assert_allclose(centre, (1.0, -2.0, 0.5), atol=0.06)
+    assert w.max(axis=0)[0] - w.min(axis=0)[0] == pytest.approx(2.0, abs=0.12)
+    mod = obj.modifiers["velogrow points"]
+    assert mod.type == 'NODES' and mod.node_group is not None
+    # The evaluated object is a point cloud (Mesh to Points), one point per point.
+    ev = obj.evaluated_get(bpy.context.evaluated_depsgraph_get())
+    assert ev.type == 'MESH'
+    assert addon.bridge.COLOR_ATTR in obj.data.attributes
+
+
+def test_growth_from_a_transformed_monkey_keeps_its_place(clean_scene, addon):
+    bpy.ops.mesh.primitive_monkey_add(location=(3.0, 1.0, 2.0), rotation=(0.3, 0.0, 1.0))
+    monkey = bpy.context.active_object
+    monkey.scale = (1.5, 1.5, 1.5)
+    bpy.context.view_layer.update()
+    mw = np.array([list(monkey.matrix_world @ Vector(v.co)) for v in monkey.data.vertices])
+    obj, sess = growth(addon, "SELECTED")
+    assert obj is not monkey and not monkey.visible_get()
+    s = sess.surface
+    s.check()
+    spacing = obj.scale[0]
+    assert spacing == pytest.approx(max(monkey.dimensions) / 40.0, rel=1e-4)
+    w = world_positions(obj)
+    np.testing.assert_allclose(w.min(axis=0), mw.min(axis=0), atol=2 * spacing)
+    np.testing.assert_allclose(w.max(axis=0), mw.max(axis=0), atol=2 * spacing)
+
+
+def test_too_fine_a_spacing_is_reported(clean_scene, addon):
+    with pytest.raises(RuntimeError, match="(?i)raise the spacing"):
+        bpy.ops.velogrow.new_growth(seed='PLANE', size=100.0, spacing=0.01)
+    with pytest.raises(RuntimeError, match="(?i)select a mesh"):
+        bpy.ops.velogrow.new_growth(seed='SELECTED')
+    assert not bpy.data.objects
+
+
+# --- ticks ----------------------------------------------------------------------------
+
+
+def test_ticks_grow_and_stream_positions_and_velocity_colors(clean_scene, addon):
+    obj, sess = growth(addon, "SPHERE", size=2.0, spacing=0.2)
+    n0 = sess.surface.num_points
+    assert bpy.ops.velogrow.inflate(speed=3.0) == {'FINISHED'}
+    obj.velogrow.steps_per_tick = 3
+    steps = 0
+    for _ in range(8):
+        rep = addon.tick.tick(obj, wait=True)
+        assert rep.state == 'STEPPED'
+        steps += rep.steps
+        assert rep.points == len(obj.data.vertices)
+    s = sess.surface
+    assert steps == 24 and s.steps_done == 24
+    assert s.num_points > 1.5 * n0
+    assert_streamed(addon, obj)
+    s.check()
+    col = np.empty(len(obj.data.vertices) * 4, dtype=np.float32)
+    obj.data.attributes[addon.bridge.COLOR_ATTR].data.foreach_get("color", col)
+    np.testing.assert_allclose(col.reshape(-1, 4)[:, :3],
+                               addon.bridge.display_colors(obj, s)[:, :3], atol=1e-6)
+    # Still points are blue, moving ones are not.
+    addon.bridge.stream(obj, sess)
+    assert bpy.ops.velogrow.erase() == {'FINISHED'}
+    obj.data.attributes[addon.bridge.COLOR_ATTR].data.foreach_get("color", col)
+    np.testing.assert_allclose(col.reshape(-1, 4)[:, :3],
+                               np.tile([0.12, 0.16, 0.45], (s.num_points, 1)), atol=1e-6)
+
+
+def test_the_point_budget_stops_the_run_with_a_message(clean_scene, addon):
+    obj, sess = growth(addon, "SPHERE", size=2.0, spacing=0.2)
+    bpy.ops.velogrow.inflate(speed=3.0)
+    obj.velogrow.max_points = int(sess.surface.num_points * 1.3)
+    for _ in range(100):
+        rep = addon.tick.tick(obj, wait=True)
+        if rep.state == 'STOPPED':
+            break
+    assert rep.state == 'STOPPED' and "point budget" in rep.message
+    assert sess.surface.num_points <= obj.velogrow.max_points
+
+
+def test_wireframe_toggle_streams_the_volatile_edges(clean_scene, addon):
+    obj, sess = growth(addon, "DISC", size=2.0, spacing=0.1)
+    obj.velogrow.show_edges = True
+    e = np.empty(len(obj.data.edges) * 2, dtype=np.int32)
+    obj.data.edges.foreach_get("vertices", e)
+    got = np.sort(np.sort(e.reshape(-1, 2), axis=1), axis=0)
+    np.testing.assert_array_equal(got, np.sort(sess.surface.edges, axis=0))
+    obj.velogrow.show_edges = False
+    assert len(obj.data.edges) == 0
+
+
+# --- operators --------------------------------------------------------------------------
+
+
+def test_global_operators_set_the_velocities_they_promise(clean_scene, addon):
+    obj, sess = growth(addon, "SPHERE", size=2.0, spacing=0.1)
+    s = sess.surface
+    bpy.ops.velogrow.inflate(speed=2.0)
+    np.testing.assert_allclose(s.velocities, 2.0 * s.normals, atol=1e-5)
+    bpy.ops.velogrow.pull(speed=1.5, direction_mode='AXIS', direction=(1.0, 0.0, 0.0))
+    np.testing.assert_allclose(s.velocities, np.tile([1.5, 0, 0], (s.num_points, 1)), atol=1e-5)
+    bpy.ops.velogrow.erase()
+    assert not np.any(s.velocities)
+    top = Vector(obj.matrix_world @ Vector((0, 0, s.positions[:, 2].max())))
+    assert bpy.ops.velogrow.gaussian(location=top, sigma=2.0, distance=6.0) == {'FINISHED'}
+    speed = np.linalg.norm(s.velocities, axis=1)
+    assert speed.argmax() == s.positions[:, 2].argmax()
+    assert np.count_nonzero(speed) < s.num_points / 4
+    bpy.ops.velogrow.paint(color=(0.1, 0.7, 0.2))
+    np.testing.assert_allclose(s.colors, np.tile([0.1, 0.7, 0.2], (s.num_points, 1)), atol=1e-6)
+    assert obj.velogrow.color_mode == 'SURFACE'
+    for op, kw in ((bpy.ops.velogrow.gravity, {"strength": 0.2}),
+                   (bpy.ops.velogrow.twist, {"angular_speed": 0.3}),
+                   (bpy.ops.velogrow.roughen, {"regions": 6, "octaves": 2}),
+                   (bpy.ops.velogrow.voronoi, {"regions": 5})):
+        assert op(**kw) == {'FINISHED'}
+    assert len(addon.native.vg.ops.active(s)) == 2  # gravity and twist
+    assert set(np.unique(s.channel("region"))) == {1, 2, 3, 4, 5}
+    addon.tick.tick(obj, wait=True)
+    s.check()
+
+
+def test_operators_limited_to_the_selection_or_a_vertex_group(clean_scene, addon):
+    obj, sess = growth(addon, "SPHERE", size=2.0, spacing=0.1)
+    s = sess.surface
+    upper = s.positions[:, 2] > 0
+    obj.data.vertices.foreach_set("select", upper)
+    bpy.ops.velogrow.inflate(speed=1.0, limit='SELECTION')
+    moving = np.linalg.norm(s.velocities, axis=1) > 0
+    np.testing.assert_array_equal(moving, upper)
+    vg = obj.vertex_groups.new(name="band")
+    band = np.flatnonzero(np.abs(s.positions[:, 2]) < 3)
+    vg.add(band.tolist(), 1.0, 'REPLACE')
+    bpy.ops.velogrow.erase()
+    bpy.ops.velogrow.inflate(speed=1.0, limit='GROUP', vertex_group="band")
+    moving = np.flatnonzero(np.linalg.norm(s.velocities, axis=1) > 0)
+    np.testing.assert_array_equal(moving, band)
+    with pytest.raises(RuntimeError, match="(?i)no vertex group 'nope'"):
+        bpy.ops.velogrow.inflate(limit='GROUP', vertex_group="nope")
+    obj.data.vertices.foreach_set("select", np.zeros(s.num_points, dtype=bool))
+    with pytest.raises(RuntimeError, match="(?i)no points are selected"):
+        bpy.ops.velogrow.inflate(limit='SELECTION')
+
+
+def test_operators_need_a_growth_object(clean_scene, addon):
+    bpy.ops.mesh.primitive_cube_add()
+    with pytest.raises(RuntimeError, match="(?i)select a growth object"):
+        bpy.ops.velogrow.inflate()
+    with pytest.raises(RuntimeError, match="(?i)select a growth object"):
+        bpy.ops.velogrow.bake()
+
+
+def test_thorn_at_a_world_location_grows_there(clean_scene, addon):
+    obj, sess = growth(addon, "SPHERE", size=2.0, spacing=0.1)
+    side = Vector((1.0, 0.0, 0.0))  # world: the sphere's +x side, radius 1 m
+    assert bpy.ops.velogrow.thorn(location=side, radius=4.0, thinness=2.0) == {'FINISHED'}
+    obj.velogrow.steps_per_tick = 10
+    for _ in range(3):
+        addon.tick.tick(obj, wait=True)
+    w = world_positions(obj)
+    far = w[np.argmax(np.linalg.norm(w, axis=1))]
+    # 30 steps of 0.1 s at 1 spacing/s: the tip is about 0.3 m out.
+    assert np.linalg.norm(far) > 1.25  # a spike sticks out...
+    assert far[0] > 0.9 * np.linalg.norm(far)  # ...along +x
+    sess.surface.check()
+
+
+# --- bake -------------------------------------------------------------------------------
+
+
+def edge_face_counts(me):
+    loops = np.empty(len(me.loops), dtype=np.int32)
+    me.loops.foreach_get("edge_index", loops)
+    return np.bincount(loops, minlength=len(me.edges))
+
+
+def test_bake_makes_a_closed_mesh_with_normals_colors_uvs_and_labels(clean_scene, addon):
+    obj, sess = growth(addon, "SPHERE", size=2.0, spacing=0.1)
+    bpy.ops.velogrow.voronoi(regions=4)
+    bpy.ops.velogrow.inflate(speed=1.0)
+    bpy.ops.velogrow.step(count=5)
+    assert bpy.ops.velogrow.bake(decimate=0) == {'FINISHED'}
+    baked = bpy.data.objects[f"{obj.name} Baked"]
+    me = baked.data
+    s = sess.surface
+    assert len(me.vertices) == s.num_points
+    assert len(me.polygons) == 2 * s.num_points - 4  # closed genus-0 triangulation
+    assert np.all(edge_face_counts(me) == 2)  # watertight, manifold
+    assert "Color" in me.color_attributes and "UVMap" in me.uv_layers
+    reg = np.empty(len(me.vertices), dtype=np.int32)
+    me.attributes["region"].data.foreach_get("value", reg)
+    np.testing.assert_array_equal(reg, s.channel("region"))
+    if hasattr(me, "calc_normals_split"):
+        me.calc_normals_split()
+    n = np.empty(len(me.loops) * 3, dtype=np.float32)
+    me.loops.foreach_get("normal", n)
+    vi = np.empty(len(me.loops), dtype=np.int32)
+    me.loops.foreach_get("vertex_index", vi)
+    np.testing.assert_allclose(n.reshape(-1, 3), s.normals[vi], atol=2e-3)
+    # Outward: the faces' normals point away from the centre.
+    fn = np.empty(len(me.polygons) * 3, dtype=np.float32)
+    me.polygons.foreach_get("normal", fn)
+    fc = np.empty(len(me.polygons) * 3, dtype=np.float32)
+    me.polygons.foreach_get("center", fc)
+    assert np.mean(np.einsum("ij,ij->i", fn.reshape(-1, 3), fc.reshape(-1, 3)) > 0) > 0.99
+    assert baked.matrix_world == obj.matrix_world
+    assert bpy.ops.velogrow.bake(decimate=400, name="small") == {'FINISHED'}
+    small = bpy.data.objects["small"].data
+    assert len(small.polygons) <= 420 and np.all(edge_face_counts(small) == 2)
+
+
+def test_bake_sequence_keys_one_mesh_per_frame(clean_scene, addon):
+    obj, sess = growth(addon, "SPHERE", size=2.0, spacing=0.2)
+    bpy.ops.velogrow.inflate(speed=2.0)
+    assert bpy.ops.velogrow.bake_sequence(every=3, count=4) == {'FINISHED'}
+    coll = bpy.data.collections[f"{obj.name} Sequence"]
+    objs = sorted(coll.objects, key=lambda o: o.name)
+    assert len(objs) == 4 and sess.surface.steps_done == 9
+    sizes = [len(o.data.vertices) for o in objs]
+    assert sizes == sorted(sizes) and sizes[-1] > sizes[0]
+    scene = bpy.context.scene
+    f0 = scene.frame_current
+    for k in range(4):
+        scene.frame_set(f0 + k)
+        visible = [o for o in objs if not o.hide_render]
+        assert visible == [objs[k]]
+    scene.frame_set(f0)
+
+
+# --- state in the .blend ----------------------------------------------------------------
+
+
+def test_save_reopen_and_continue_exactly(clean_scene, addon, tmp_path):
+    obj, sess = growth(addon, "SPHERE", size=2.0, spacing=0.15)
+    bpy.ops.velogrow.inflate(speed=2.0)
+    bpy.ops.velogrow.thorn(location=(0.0, 0.0, 1.0), radius=3.0)
+    sess.step(4)
+    addon.bridge.stream(obj, sess)
+    path = str(tmp_path / "growth.blend")
+    bpy.ops.wm.save_as_mainfile(filepath=path)
+    name = obj.name
+    sess.step(6)
+    expected = sess.surface.to_bytes()
+    bpy.ops.wm.open_mainfile(filepath=path)
+    obj = bpy.data.objects[name]
+    sess = addon.bridge.session_for(obj)
+    assert sess.surface.steps_done == 4
+    assert_streamed(addon, obj)
+    sess.step(6)
+    assert sess.surface.to_bytes() == expected
+
+
+def test_recipe_grows_live_and_resumes_after_reopening(clean_scene, addon, tmp_path):
+    st = bpy.context.scene.velogrow
+    st.recipe = "tomato"
+    for p in st.recipe_params:
+        if p.name in ("stage1", "stage2"):
+            p.value = 1.0
+    assert bpy.ops.velogrow.new_recipe(seed=2) == {'FINISHED'}
+    obj = bpy.context.active_object
+    assert obj.velogrow.recipe == "tomato"
+    for _ in range(6):
+        addon.tick.tick(obj, wait=True)
+    path = str(tmp_path / "recipe.blend")
+    bpy.ops.wm.save_as_mainfile(filepath=path)
+    name = obj.name
+    sess = addon.bridge.session_for(obj)
+    while not sess.recipe_finished:
+        rep = addon.tick.tick(obj, wait=True)
+        assert rep.state != 'STOPPED' or "recipe finished" in rep.message
+        if rep.state == 'STOPPED':
+            break
+    expected = sess.surface.to_bytes()
+    params = {p.name: p.value for p in st.recipe_params}
+    reference = addon.native.vg.recipes.build("tomato", 2, **{
+        k: (int(v) if k == "bumps" else v) for k, v in params.items()})
+    assert reference.to_bytes() == expected  # live growth == the library's build
+    bpy.ops.wm.open_mainfile(filepath=path)
+    obj = bpy.data.objects[name]
+    sess = addon.bridge.session_for(obj)
+    while True:
+        rep = addon.tick.tick(obj, wait=True)
+        if rep.state == 'STOPPED':
+            break
+    assert "recipe finished" in rep.message
+    assert sess.surface.to_bytes() == expected
+
+
+def test_a_broken_stored_state_is_reported(clean_scene, addon):
+    obj, sess = growth(addon, "SPHERE", size=2.0, spacing=0.2)
+    obj[addon.bridge.STATE_KEY] = b"not a surface"
+    addon.bridge.close_all()
+    with pytest.raises(RuntimeError, match="(?i)stored growth state is unreadable"):
+        bpy.ops.velogrow.step()
+
+
+# --- undo -------------------------------------------------------------------------------
+
+
+def undo(kind="undo"):
+    """ed.undo / ed.redo (a window is needed: background mode has no undo)."""
+    assert bpy.context.window is not None
+    assert getattr(bpy.ops.ed, kind)() == {'FINISHED'}
+
+
+@pytest.mark.window
+def test_each_operator_is_one_undo_step_and_undo_restores_the_surface(clean_scene, addon):
+    # bpy.ops(..., 'EXEC_DEFAULT', True) pushes an undo step as a click does.
+    run = lambda op, **kw: op('EXEC_DEFAULT', True, **kw)  # noqa: E731
+    run(bpy.ops.velogrow.new_growth, seed='SPHERE', size=2.0, spacing=0.15)
+    name = bpy.context.active_object.name
+    run(bpy.ops.velogrow.inflate, speed=1.0)
+    before = addon.bridge.session_for(bpy.data.objects[name]).surface.to_bytes()
+    run(bpy.ops.velogrow.thorn, location=(0.0, 0.0, 1.0), radius=3.0)
+    run(bpy.ops.velogrow.step, count=3)
+    after = addon.bridge.session_for(bpy.data.objects[name]).surface.to_bytes()
+    assert after != before
+    undo()  # the 3 steps
+    undo()  # the thorn
+    obj = bpy.data.objects[name]
+    assert addon.bridge.session_for(obj).surface.to_bytes() == before
+    assert_streamed(addon, obj)
+    undo("redo")
+    undo("redo")
+    assert addon.bridge.session_for(bpy.data.objects[name]).surface.to_bytes() == after
