@@ -233,25 +233,38 @@ def create_growth_object(context, surface, name, matrix, program=None):
     return obj, sess
 
 
+def _speed_ramp(k=256):
+    """(k, 4) RGBA ramp: blue (still) -> red -> yellow (fastest)."""
+    x = np.linspace(0.0, 1.0, k, dtype=np.float32)[:, None]
+    still = np.array([0.12, 0.16, 0.45], dtype=np.float32)
+    mid = np.array([0.85, 0.25, 0.15], dtype=np.float32)
+    fast = np.array([1.0, 0.9, 0.35], dtype=np.float32)
+    lo = np.clip(2.0 * x, 0.0, 1.0)
+    hi = np.clip(2.0 * x - 1.0, 0.0, 1.0)
+    ramp = np.ones((k, 4), dtype=np.float32)
+    ramp[:, :3] = (still * (1 - lo) + mid * lo) * (1 - hi) + fast * hi
+    return ramp
+
+
+SPEED_RAMP = _speed_ramp()
+
+
 def display_colors(obj, s):
     """(N, 4) float32 RGBA: velocity colored (thesis renders) or the surface colors."""
     n = s.num_points
-    rgba = np.ones((n, 4), dtype=np.float32)
     if obj.velogrow.color_mode == 'SURFACE':
+        rgba = np.ones((n, 4), dtype=np.float32)
         rgba[:, :3] = s.colors
         return rgba
-    speed = np.sqrt(np.einsum("ij,ij->i", s.velocities, s.velocities))
+    v = s.velocities
+    speed = np.sqrt(v[:, 0] * v[:, 0] + v[:, 1] * v[:, 1] + v[:, 2] * v[:, 2])
     top = obj.velogrow.color_max_speed
     if top <= 0.0:
         top = float(speed.max()) if n else 1.0
-    t = np.clip(speed / max(top, 1e-9), 0.0, 1.0)[:, None]
-    still = np.array([0.12, 0.16, 0.45], dtype=np.float32)  # blue: not moving
-    mid = np.array([0.85, 0.25, 0.15], dtype=np.float32)  # red
-    fast = np.array([1.0, 0.9, 0.35], dtype=np.float32)  # yellow: fastest
-    lo = np.clip(t * 2.0, 0.0, 1.0)
-    hi = np.clip(t * 2.0 - 1.0, 0.0, 1.0)
-    rgba[:, :3] = (still * (1 - lo) + mid * lo) * (1 - hi) + fast * hi
-    return rgba
+    # A 256-entry ramp looked up by speed: one gather instead of (N, 3) blends.
+    idx = speed * np.float32((len(SPEED_RAMP) - 1) / max(top, 1e-9))
+    np.clip(idx, 0, len(SPEED_RAMP) - 1, out=idx)
+    return np.take(SPEED_RAMP, idx.astype(np.intp), axis=0)
 
 
 def stream(obj, sess, surface=None):

@@ -188,11 +188,11 @@ class VELOGROW_OT_grow(_Guarded, bpy.types.Operator):
             return self._finish(context, obj, "stopped")
         if not obj.velogrow.running:
             return self._finish(context, obj, "paused")
-        if event.type != 'TIMER' or event.timer != self._timer:
+        if event.type != 'TIMER':
             return {'PASS_THROUGH'}
         try:
             rep = tick_mod.tick(obj)
-        except user_errors() as exc:
+        except Exception as exc:  # a run never ends in a traceback
             self.report({'ERROR'}, message(exc))
             return self._finish(context, obj, message(exc))
         if rep.state == 'STOPPED':
