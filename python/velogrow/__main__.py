@@ -4,6 +4,14 @@
     python3 -m velogrow describe tomato
     python3 -m velogrow grow tomato --seed 3 --set sigma=0.5 --out tomato.obj
     python3 -m velogrow batch tomato --seeds 0-9 --out-dir out/ --jobs 4
+    python3 -m velogrow batch cactus --seeds 0-999 --out-dir out/ --scheduler tcp://host:8786
+
+``batch`` runs in local processes (``--jobs``), or with ``--scheduler`` on Dask:
+``local:N`` starts a LocalCluster of N worker processes for the batch,
+``tcp://HOST:PORT`` connects to a running scheduler. One task per seed; each
+task returns the surface's bytes and the client writes the file, so workers
+need no shared filesystem. A failed task is retried ``--retries`` times, then
+reported; the other seeds still finish. Same seed, same bytes, wherever it ran.
 """
 
 from __future__ import annotations
@@ -95,6 +103,111 @@ def _batch_job(args):
     return seed, out, dt
 
 
+def dask_job(name: str, seed: int, params: dict) -> tuple:
+    """One Dask task: grows a seed and returns (seed, surface bytes, seconds)."""
+    from velogrow import recipes
+
+    t0 = time.perf_counter()
+    s = recipes.build(name, seed=seed, **params)
+    return seed, s.to_bytes(), time.perf_counter() - t0
+
+
+def _write_bytes(data: bytes, out: pathlib.Path) -> None:
+    from . import _core
+
+    s = _core.Surface.from_bytes(data)
+    tmp = out.with_name(out.stem + ".part" + out.suffix)
+    _save(s, tmp)
+    tmp.replace(out)
+
+
+def connect(scheduler: str):
+    """A dask.distributed Client for ``local:N`` (a LocalCluster of N worker
+    processes, closed with the client) or a scheduler address."""
+    try:
+        from dask.distributed import Client, LocalCluster
+    except ImportError as exc:  # pragma: no cover - dask is in ./dev setup
+        raise SystemExit(f"--scheduler needs dask.distributed ({exc}); "
+                         "pip install 'dask[distributed]'") from None
+    if scheduler.startswith("local:") or scheduler == "local":
+        n = scheduler.partition(":")[2] or "0"
+        try:
+            workers = int(n)
+        except ValueError:
+            raise SystemExit(f"--scheduler local:N expects a worker count, got {n!r}") from None
+        cluster = LocalCluster(n_workers=workers or None, threads_per_worker=1, processes=True,
+                               dashboard_address=None)
+        client = Client(cluster)
+        client._velogrow_cluster = cluster  # closed by close()
+        return client
+    if "://" not in scheduler:
+        raise SystemExit(f"--scheduler expects local:N or tcp://HOST:PORT, got {scheduler!r}")
+    try:
+        return Client(scheduler, timeout="20s")
+    except OSError as exc:
+        raise SystemExit(f"cannot reach the Dask scheduler {scheduler}: {exc}") from None
+
+
+def close(client) -> None:
+    cluster = getattr(client, "_velogrow_cluster", None)
+    client.close()
+    if cluster is not None:
+        cluster.close()
+
+
+def run_dask(client, jobs, retries: int = 1, job=None, progress=None) -> tuple:
+    """Submits one task per ``(name, seed, params, out)`` and writes each
+    result as it arrives. Returns (finished outputs, {seed: error}). A task
+    that still fails after ``retries`` retries is reported, not fatal."""
+    from dask.distributed import as_completed
+
+    job = job or dask_job
+    futures = {}
+    for name, seed, params, out in jobs:
+        fut = client.submit(job, name, seed, params, key=f"velogrow-{name}-{seed}-{out}",
+                            retries=retries, pure=False)
+        futures[fut] = (seed, pathlib.Path(out))
+    done, failed = [], {}
+    try:
+        for fut in as_completed(futures):
+            seed, out = futures[fut]
+            if fut.status != "finished":
+                exc = fut.exception()
+                failed[seed] = f"{type(exc).__name__}: {exc}"
+            else:
+                _, data, _ = fut.result()
+                _write_bytes(data, out)
+                done.append(out)
+            if progress is not None:
+                progress(seed)
+    except BaseException:
+        client.cancel(list(futures))
+        raise
+    return done, failed
+
+
+def _batch_dask(a, jobs, outdir) -> int:
+    from tqdm import tqdm
+
+    client = connect(a.scheduler)
+    bar = tqdm(total=len(jobs), desc=a.name, unit="model", file=sys.stderr)
+    try:
+        done, failed = run_dask(client, jobs, retries=max(0, a.retries),
+                                progress=lambda seed: bar.update(1))
+    except KeyboardInterrupt:
+        n = sum(1 for _, _, _, out in jobs if pathlib.Path(out).exists())
+        print(f"interrupted: {n} of {len(jobs)} outputs finished in {outdir}", file=sys.stderr)
+        return 130
+    finally:
+        bar.close()
+        close(client)
+    for seed, err in sorted(failed.items()):
+        print(f"velogrow: seed {seed} failed: {err}", file=sys.stderr)
+    print(f"wrote {len(done)} models to {outdir}"
+          + (f" ({len(failed)} failed)" if failed else ""))
+    return 1 if failed else 0
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="velogrow", description=__doc__.splitlines()[0])
     sub = ap.add_subparsers(dest="cmd", required=True)
@@ -114,6 +227,9 @@ def main(argv=None) -> int:
     b.add_argument("--out-dir", required=True)
     b.add_argument("--format", default=".vgs", help="output suffix (default .vgs)")
     b.add_argument("--jobs", type=int, default=0, help="processes (0: all cores)")
+    b.add_argument("--scheduler", default=None,
+                   help="run on Dask: local:N (a local cluster of N workers) or tcp://HOST:PORT")
+    b.add_argument("--retries", type=int, default=1, help="retries of a failed Dask task")
     a = ap.parse_args(argv)
 
     from . import _core, recipes
@@ -122,7 +238,7 @@ def main(argv=None) -> int:
         if a.cmd == "list":
             for n in recipes.list():
                 r = recipes.describe(n)
-                print(f"{n:20s} {r['section']:20s} {r['summary']}")
+                print(f"{n:29s} {r['section']:40s} {r['summary']}")
             return 0
         if a.cmd == "describe":
             r = recipes.describe(a.name)
@@ -131,6 +247,9 @@ def main(argv=None) -> int:
                 lo, hi = p["range"]
                 print(f"  {k:14s} {p['type']:5s} default {p['default']:<8g} range [{lo:g}, {hi:g}]"
                       f"  {p['doc']}")
+            for k, v in r["variants"].items():
+                sets = " ".join(f"--set {pk}={pv:g}" for pk, pv in v.items())
+                print(f"  variant {k}: {sets}")
             return 0
         params = _parse_sets(a.set)
         if a.cmd == "grow":
@@ -141,14 +260,19 @@ def main(argv=None) -> int:
             print(f"wrote {out} in {dt:.1f} s")
             return 0
         # batch
-        recipes.describe(a.name)  # fail fast on an unknown recipe
+        recipes.validate(a.name, **params)  # fail fast on an unknown recipe or parameter
         seeds = _parse_seeds(a.seeds)
         outdir = pathlib.Path(a.out_dir)
         outdir.mkdir(parents=True, exist_ok=True)
         suffix = a.format if a.format.startswith(".") else "." + a.format
         jobs = [(a.name, sd, params, str(outdir / f"{a.name}_{sd:04d}{suffix}")) for sd in seeds]
-        nproc = a.jobs or mp.cpu_count()
+        if suffix.lower() not in _STATE | _MESH:
+            raise SystemExit(f"unsupported output format {suffix!r}")
         from tqdm import tqdm
+
+        if a.scheduler:
+            return _batch_dask(a, jobs, outdir)
+        nproc = a.jobs or mp.cpu_count()
 
         done = 0
         # Workers unpickle the job by module name; under `python -m` this file

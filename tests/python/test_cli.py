@@ -22,6 +22,7 @@ def test_list_and_describe():
     r = cli("describe", "tomato")
     assert r.returncode == 0
     assert "sigma" in r.stdout and "2.25" in r.stdout and "range" in r.stdout
+    assert "variant fig7.12-upper: --set sigma=0.5" in r.stdout  # table 7.1
 
 
 def test_grow_writes_a_state_that_loads(tmp_path):
@@ -47,3 +48,79 @@ def test_batch_writes_every_seed(tmp_path):
     assert r.returncode == 0, r.stderr
     files = sorted(p.name for p in tmp_path.glob("*.vgs"))
     assert files == ["strawberry_0000.vgs", "strawberry_0001.vgs", "strawberry_0002.vgs"]
+
+
+def test_batch_on_a_local_dask_cluster_matches_in_process(tmp_path):
+    # Two worker processes started for the batch; same seed -> same surface bytes.
+    dask_dir, local_dir = tmp_path / "dask", tmp_path / "local"
+    args = ["batch", "strawberry", "--seeds", "0-3", "--set", "stage2=1"]
+    r = cli(*args, "--out-dir", str(dask_dir), "--scheduler", "local:2")
+    assert r.returncode == 0, r.stderr
+    assert "wrote 4 models" in r.stdout
+    r = cli(*args, "--out-dir", str(local_dir), "--jobs", "2")
+    assert r.returncode == 0, r.stderr
+    names = sorted(p.name for p in dask_dir.glob("*.vgs"))
+    assert names == [f"strawberry_{k:04d}.vgs" for k in range(4)]
+    assert not list(dask_dir.glob("*.part*"))
+    for n in names:
+        assert (dask_dir / n).read_bytes() == (local_dir / n).read_bytes()
+    # ... and equal to a build in this process.
+    s = vg.recipes.build("strawberry", seed=2, stage2=1)
+    assert vg.Surface.load(str(dask_dir / "strawberry_0002.vgs")).to_bytes() == s.to_bytes()
+    # Distinct seeds, distinct surfaces.
+    assert (dask_dir / names[0]).read_bytes() != (dask_dir / names[1]).read_bytes()
+
+
+def test_batch_scheduler_errors(tmp_path):
+    r = cli("batch", "strawberry", "--seeds", "0", "--out-dir", str(tmp_path),
+            "--scheduler", "nonsense")
+    assert r.returncode != 0 and "local:N or tcp://" in r.stderr
+    r = cli("batch", "strawberry", "--seeds", "0", "--out-dir", str(tmp_path),
+            "--scheduler", "local:2", "--set", "nope=1")
+    assert r.returncode == 2 and "nope" in r.stderr  # checked before any cluster starts
+
+
+def flaky_job(name, seed, params):
+    """Seed 1 always fails; seed 2 fails on its first attempt only."""
+    import pathlib
+
+    from velogrow.__main__ import dask_job
+
+    if seed == 1:
+        raise RuntimeError("worker lost its disk")
+    params = dict(params)  # in-process workers share the caller's dict
+    marker = pathlib.Path(params.pop("_marker"))
+    if seed == 2 and not marker.exists():
+        marker.write_text("tried")
+        raise RuntimeError("transient")
+    return dask_job(name, seed, params)
+
+
+def test_dask_failed_task_is_reported_and_the_others_finish(tmp_path):
+    from dask.distributed import Client, LocalCluster
+
+    from velogrow.__main__ import run_dask
+
+    marker = str(tmp_path / "marker")
+    jobs = [("strawberry", sd, {"stage2": 1, "_marker": marker}, str(tmp_path / f"s{sd}.vgs"))
+            for sd in range(4)]
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=False,
+                      dashboard_address=None) as cluster, Client(cluster) as client:
+        done, failed = run_dask(client, jobs, retries=1, job=flaky_job)
+    assert sorted(failed) == [1] and "worker lost its disk" in failed[1]
+    assert sorted(p.name for p in done) == ["s0.vgs", "s2.vgs", "s3.vgs"]  # seed 2 retried
+    assert not (tmp_path / "s1.vgs").exists()
+    for p in done:
+        assert vg.Surface.load(str(p)).check().ok
+
+
+def test_demo_grows_a_gallery_model_and_bakes_it(tmp_path):
+    out = tmp_path / "m.obj"
+    env = dict(os.environ, PYTHONPATH=str(ROOT / "python"))
+    r = subprocess.run([sys.executable, "-m", "velogrow.demo", "--recipe", "strawberry",
+                        "--set", "stage2=1", "--out", str(out)], capture_output=True, text=True,
+                       env=env, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert "check() held after every step" in r.stdout and "baked:" in r.stdout
+    assert out.stat().st_size > 1000
+    assert vg.Surface.load(str(out.with_suffix(".vgs"))).check().ok
