@@ -382,3 +382,19 @@ def test_each_operator_is_one_undo_step_and_undo_restores_the_surface(clean_scen
     undo("redo")
     undo("redo")
     assert addon.bridge.session_for(bpy.data.objects[name]).surface.to_bytes() == after
+
+
+@pytest.mark.skipif(bpy.app.version < (4, 2, 0),
+                    reason="Blender < 4.2 has only legacy add-ons: the main install path")
+def test_the_same_zip_installs_as_a_legacy_add_on_in_blender_4(tmp_path):
+    import subprocess
+    import sys
+
+    from conftest import ZIP
+    env = dict(os.environ, BLENDER_USER_SCRIPTS=str(tmp_path / "s"),
+               BLENDER_USER_CONFIG=str(tmp_path / "c"),
+               BLENDER_USER_EXTENSIONS=str(tmp_path / "e"))
+    script = os.path.join(os.path.dirname(os.path.abspath(__file__)), "legacy_install.py")
+    proc = subprocess.run([sys.executable, script, ZIP], env=env, capture_output=True,
+                          text=True, timeout=120)
+    assert "LEGACY-OK" in proc.stdout, proc.stdout[-2000:] + proc.stderr[-2000:]
