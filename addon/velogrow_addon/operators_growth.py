@@ -88,7 +88,7 @@ class VELOGROW_OT_new_recipe(_Guarded, bpy.types.Operator):
         params = {}
         if name == st.recipe:
             for p in st.recipe_params:
-                params[p.name] = int(round(p.value)) if p.integer else float(p.value)
+                params[p.name] = int(p.ivalue) if p.integer else float(p.value)
         program = RecipeProgram(name, seed, params)
         program.wait_ready()  # the first step: a surface to show
         s = program.surface

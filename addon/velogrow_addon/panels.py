@@ -45,7 +45,7 @@ class VELOGROW_PT_create(_GrowPanel, bpy.types.Panel):
         if st.recipe not in ("", "NONE"):
             for p in st.recipe_params:
                 r = box.row()
-                r.prop(p, "value", text=p.name.replace("_", " "))
+                r.prop(p, "ivalue" if p.integer else "value", text=p.name.replace("_", " "))
         box.operator("velogrow.new_recipe", icon='OUTLINER_OB_POINTCLOUD')
 
 

@@ -65,6 +65,7 @@ def _recipe_items(self, context):
 
 class VELOGROW_PG_recipe_param(bpy.types.PropertyGroup):
     value: FloatProperty(name="Value")
+    ivalue: IntProperty(name="Value")  # shown and used for integer parameters
     low: FloatProperty()
     high: FloatProperty()
     integer: BoolProperty()
@@ -85,6 +86,7 @@ def fill_recipe_params(settings):
         item = settings.recipe_params.add()
         item.name = name
         item.value = p["default"]
+        item.ivalue = int(p["default"])
         item.low, item.high = p["range"]
         item.integer = p["type"] == "int"
         item.doc = p["doc"]

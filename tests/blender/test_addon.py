@@ -330,9 +330,9 @@ def test_recipe_grows_live_and_resumes_after_reopening(clean_scene, addon, tmp_p
         if rep.state == 'STOPPED':
             break
     expected = sess.surface.to_bytes()
-    params = {p.name: p.value for p in st.recipe_params}
-    reference = addon.native.vg.recipes.build("tomato", 2, **{
-        k: (int(v) if k == "bumps" else v) for k, v in params.items()})
+    params = {p.name: (p.ivalue if p.integer else p.value) for p in st.recipe_params}
+    assert params["bumps"] == 6 and isinstance(params["bumps"], int)
+    reference = addon.native.vg.recipes.build("tomato", 2, **params)
     assert reference.to_bytes() == expected  # live growth == the library's build
     bpy.ops.wm.open_mainfile(filepath=path)
     obj = bpy.data.objects[name]

@@ -374,11 +374,16 @@ TEST(FromMesh, NonManifoldInputThrows) {
   EXPECT_NE(msg.find("manifold"), std::string::npos) << msg;
   EXPECT_NE(msg.find("more than two"), std::string::npos) << msg;
 
-  // Two cubes sharing one corner point (a non-manifold vertex).
+  // Two cubes sharing one corner point (a non-manifold vertex) are not an
+  // error: the vertex is split, one per fan, and each cube is its own part.
   PolyMesh bow = cube(3.0f, {0, 0, 0});
   bow.append(cube(3.0f, {3, 3, 3}));
-  msg = error_of(bow);
-  EXPECT_NE(msg.find("manifold at vertex"), std::string::npos) << msg;
+  const Surface s = bow.build();
+  EXPECT_NO_THROW(check(s));
+  int at_corner = 0;
+  for (int32_t i = 0; i < s.num_points(); ++i)
+    at_corner += glm::length(s.positions()[i] - glm::vec3(1.5f, 1.5f, 1.5f)) < 1e-4f;
+  EXPECT_EQ(at_corner, 2);
 
   // A Moebius strip is not orientable.
   PolyMesh mob;

@@ -230,7 +230,7 @@ TEST(SurfaceFile, BinaryRoundTripIsBitExact) {
 TEST(SurfaceFile, TextRoundTripIsBitExact) {
   const Surface s = make_test_surface();
   const std::string text = serialize_text(s);
-  ASSERT_EQ(text.rfind("velogrow-surface-text 1\n", 0), 0u);
+  ASSERT_EQ(text.rfind("velogrow-surface-text 2\n", 0), 0u);
   const Surface t = deserialize_text(text);
   expect_same_surface(s, t);
   EXPECT_EQ(serialize_text(t), text);
@@ -387,7 +387,7 @@ TEST(SurfaceFile, HeaderErrorsNameTheProblem) {
   EXPECT_HAS(binary_error("hello"), "bad magic");
   b = bytes;
   put_u32(b, kVersionAt, 7);
-  EXPECT_HAS(binary_error(b), "unsupported format version 7 (this build reads 1)");
+  EXPECT_HAS(binary_error(b), "unsupported format version 7 (this build reads 1 to 2)");
   b = bytes;
   put_u32(b, kMarkerAt, 0x04030201u);
   EXPECT_HAS(binary_error(b), "big-endian");

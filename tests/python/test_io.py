@@ -81,7 +81,7 @@ def test_save_load_round_trip_bit_exact(tmp_path, state, suffix):
     assert not (tmp_path / ("surface" + suffix + ".tmp")).exists()
     head = path.read_bytes()[:30]
     if suffix.lower() in (".vgt", ".txt"):
-        assert head.startswith(b"velogrow-surface-text 1")
+        assert head.startswith(b"velogrow-surface-text 2")
     else:
         assert head.startswith(b"VELOGROW")
     loaded = vg.Surface.load(path)
@@ -255,7 +255,7 @@ def test_text_semantic_corruption_detected(tmp_path):
         text.replace("num_points = %d" % s.num_points, "num_points = %d" % (s.num_points + 1)),
         text.replace("r_min = 0.5", "r_min = 5"),
         text.replace("r_min = 0.5", "r_min = nan"),
-        text.replace("velogrow-surface-text 1", "velogrow-surface-text 99"),
+        text.replace("velogrow-surface-text 2", "velogrow-surface-text 99"),
         text.replace("\nend", "\nend\ngarbage"),
         text.replace("r_min = 0.5\n", ""),
         text.replace("r_min = 0.5\n", "r_min = 0.5\nr_min = 0.5\n"),
@@ -375,3 +375,98 @@ def test_pickle_round_trip_is_bit_exact():
     t.step(2)
     s.step(2)
     assert np.array_equal(t.positions, s.positions)
+
+
+# --- active operators ------------------------------------------------------------
+
+
+def grow_with_operators(kinds):
+    """A small inflating sphere with the chosen active operators attached, run
+    for 4 steps: the finite durations are partly elapsed."""
+    s = vg.Surface.sphere(5.0)
+    vg.ops.inflate(s, 2.0)
+    if "thorn" in kinds:
+        vg.ops.thorn(s, (0, 0, 5.0), radius=3.0, trend=(1, 0, 1), duration=0.85)
+    if "thorn_forever" in kinds:
+        vg.ops.thorn(s, (0, 0, -5.0), radius=2.5)
+    if "gravity" in kinds:
+        vg.ops.gravity(s, strength=0.12, axis_origin=(0.2, 0, 0), duration=0.75,
+                       mask=s.positions[:, 0] > 0)
+    if "twist" in kinds:
+        vg.ops.twist(s, pivot=(0, 0.5, 0), angular_speed=-0.6, angle=0.5)
+    s.step(4)
+    return s
+
+
+@pytest.mark.parametrize(
+    "kinds",
+    [("thorn",), ("thorn_forever",), ("gravity",), ("twist",),
+     ("thorn", "thorn_forever", "gravity", "twist")],
+)
+def test_active_operators_survive_save_and_load(tmp_path, kinds):
+    s = grow_with_operators(kinds)
+    names = vg.ops.active(s)
+    assert len(names) == len(kinds)
+    s.save(tmp_path / "s.vgs")
+    s.save(tmp_path / "s.vgt")
+    import pickle
+
+    copies = [
+        vg.Surface.from_bytes(s.to_bytes()),
+        vg.Surface.load(tmp_path / "s.vgs"),
+        vg.Surface.load(tmp_path / "s.vgt"),
+        pickle.loads(pickle.dumps(s)),
+    ]
+    for c in copies:
+        assert vg.ops.active(c) == names
+        assert c.to_bytes() == s.to_bytes()
+    s.step(6)  # the finite durations end on the way
+    for c in copies:
+        c.step(6)
+        assert vg.ops.active(c) == vg.ops.active(s)
+        assert c.to_bytes() == s.to_bytes()
+
+
+def test_loaded_thorn_keeps_growing():
+    """The reported case: a surface saved mid-thorn continues bit for bit."""
+    s = vg.Surface.sphere(6.67)
+    vg.ops.inflate(s, 2.0)
+    vg.ops.thorn(s, (0, 0, 6.67), radius=3.0)
+    s.step(4)
+    s2 = vg.Surface.from_bytes(s.to_bytes())
+    s.step(6)
+    s2.step(6)
+    assert s.to_bytes() == s2.to_bytes()
+    vg.ops.detach(s2, "thorn1")
+    assert vg.ops.active(s2) == []
+
+
+def test_broken_active_operator_record_is_format_error(tmp_path):
+    s = grow_with_operators(("gravity",))
+    s.save(tmp_path / "s.vgt")
+    text = (tmp_path / "s.vgt").read_text()
+    line = next(l for l in text.splitlines() if l.startswith("active gravity gravity1 "))
+    cases = {
+        line.replace("active gravity", "active blob"): "unknown active operator kind 'blob'",
+        line.rsplit(" ", 1)[0]: "state has 9 values, expected 10",
+        line + " 7": "state has 11 values, expected 10",
+        line.replace(" 0.75 ", " -0.75 ", 1): "duration -0.75",
+    }
+    for bad, words in cases.items():
+        assert bad != line
+        (tmp_path / "c.vgt").write_text(text.replace(line, bad))
+        with pytest.raises(vg.FileFormatError, match="active operator 0") as e:
+            vg.Surface.load(tmp_path / "c.vgt")
+        assert words in str(e.value)
+
+
+def test_old_files_without_operators_load(tmp_path):
+    s = vg.Surface.sphere(2.0)
+    s.step(2)
+    s.save(tmp_path / "s.vgt")
+    text = (tmp_path / "s.vgt").read_text()
+    old_text = text.replace("velogrow-surface-text 2", "velogrow-surface-text 1", 1)
+    (tmp_path / "v1.vgt").write_text(old_text)
+    old = vg.Surface.load(tmp_path / "v1.vgt")
+    assert vg.ops.active(old) == []
+    assert old.to_bytes() == s.to_bytes()

@@ -8,6 +8,7 @@
 
 #include "velogrow/core/errors.hpp"
 #include "velogrow/io/surface_state.hpp"
+#include "velogrow/ops/active.hpp"
 
 namespace velogrow {
 
@@ -115,11 +116,20 @@ struct ChannelSection {
   std::size_t values; // offset of the N values
 };
 
+struct OperatorSection {
+  std::string_view kind, name;
+  std::size_t clock;       // offset of duration and elapsed (f64 each)
+  std::size_t state;       // offset of the state values (f64 each)
+  std::size_t state_count; // number of state values
+};
+
 /// Where each section of a file lies, found without allocating per count.
 struct Layout {
+  uint32_t version = 0;
   uint64_t n = 0;
   std::size_t pos = 0, nrm = 0, vel = 0, col = 0, uv = 0, val = 0, bnd = 0, ring = 0;
   std::vector<ChannelSection> channels;
+  std::vector<OperatorSection> operators;
   std::size_t checksum = 0;
 };
 
@@ -153,9 +163,10 @@ public:
       fail("bad magic: not a velogrow surface file");
     take(1, kBinaryMagic.size(), "the magic");
     const uint32_t version = b_.u32(take(1, 4, "the format version"));
-    if (version != kBinaryFormatVersion)
-      fail("unsupported format version " + std::to_string(version) + " (this build reads " +
+    if (version < 1 || version > kBinaryFormatVersion)
+      fail("unsupported format version " + std::to_string(version) + " (this build reads 1 to " +
            std::to_string(kBinaryFormatVersion) + ")");
+    L.version = version;
     const uint32_t marker = b_.u32(take(1, 4, "the endianness marker"));
     if (marker == 0x04030201u)
       fail("the file is big-endian; this build reads little-endian files only");
@@ -201,11 +212,53 @@ public:
       ch.values = take(L.n, 4, ("the values of " + named).c_str());
       L.channels.push_back(ch);
     }
+    if (version >= 2)
+      scan_operators(L);
     L.checksum = take(1, 8, "the checksum");
     if (at_ != d_.size())
       fail(std::to_string(d_.size() - at_) +
            " bytes of trailing garbage after the checksum at byte " + std::to_string(L.checksum));
     return L;
+  }
+
+  /// The active operator section (version 2 on).
+  void scan_operators(Layout &L) {
+    const std::size_t count_at = take(1, 4, "the active operator count");
+    const uint32_t count = b_.u32(count_at);
+    // Each record takes at least 30 bytes: bound the count before reserving.
+    if (count > remaining() / 30)
+      fail("active operator count " + std::to_string(count) + " at byte " +
+           std::to_string(count_at) + " needs at least " + std::to_string(30ull * count) +
+           " bytes, but only " + std::to_string(remaining()) +
+           " are left (truncated or corrupted)");
+    L.operators.reserve(count);
+    for (uint32_t k = 0; k < count; ++k) {
+      const std::string which = "active operator " + std::to_string(k);
+      OperatorSection op;
+      op.kind = counted_bytes(which, "kind", kMaxActiveKindLength);
+      op.name =
+          counted_bytes(which + " (" + std::string(op.kind) + ")", "name", kMaxChannelNameLength);
+      const std::string named =
+          std::string(op.kind) + " operator '" + std::string(op.name) + "' (" + which + ")";
+      op.clock = take(1, 16, ("the duration and elapsed time of " + named).c_str());
+      const std::size_t size_at = take(1, 4, ("the state size of " + named).c_str());
+      op.state_count = b_.u32(size_at);
+      if (op.state_count > kMaxActiveStateSize)
+        fail(named + " has " + std::to_string(op.state_count) + " state values at byte " +
+             std::to_string(size_at) + " (at most " + std::to_string(kMaxActiveStateSize) + ")");
+      op.state = take(op.state_count, 8, ("the state of " + named).c_str(), "value");
+      L.operators.push_back(op);
+    }
+  }
+  /// A u32 length (1 .. max) and that many bytes.
+  std::string_view counted_bytes(const std::string &which, const char *field, std::size_t max) {
+    const std::size_t at =
+        take(1, 4, ("the " + std::string(field) + " length of " + which).c_str());
+    const uint32_t len = b_.u32(at);
+    if (len == 0 || len > max)
+      fail(which + " has " + field + " length " + std::to_string(len) + " at byte " +
+           std::to_string(at) + " (must be 1 .. " + std::to_string(max) + ")");
+    return d_.substr(take(1, len, ("the " + std::string(field) + " of " + which).c_str()), len);
   }
 
   static std::string hex(uint64_t v) {
@@ -280,6 +333,20 @@ std::string serialize_binary(const Surface &s) {
     w.bytes(name);
     w.array(ch.data(), ch.size());
   }
+  w.u32(static_cast<uint32_t>(s.active_operators().size()));
+  for (const auto &op : s.active_operators()) {
+    const std::string kind = op->kind();
+    w.u32(static_cast<uint32_t>(kind.size()));
+    w.bytes(kind);
+    w.u32(static_cast<uint32_t>(op->name().size()));
+    w.bytes(op->name());
+    w.f64(op->duration());
+    w.f64(op->elapsed());
+    const std::vector<double> state = op->state();
+    w.u32(static_cast<uint32_t>(state.size()));
+    for (double v : state)
+      w.f64(v);
+  }
   w.u64(surface_checksum(w.str()));
   return std::move(w.str());
 }
@@ -350,6 +417,18 @@ Surface deserialize_binary(std::string_view bytes, std::string_view source) {
       b.array(ch.values, s.float_channel(name).data(), un);
     } else {
       b.array(ch.values, s.int_channel(name).data(), un);
+    }
+  }
+  for (std::size_t k = 0; k < L.operators.size(); ++k) {
+    const OperatorSection &op = L.operators[k];
+    std::vector<double> state(op.state_count);
+    for (std::size_t j = 0; j < op.state_count; ++j)
+      state[j] = b.f64(op.state + 8 * j);
+    try {
+      s.active_operators().push_back(make_active_operator(
+          std::string(op.kind), std::string(op.name), b.f64(op.clock), b.f64(op.clock + 8), state));
+    } catch (const InvalidInput &e) {
+      sc.fail("active operator " + std::to_string(k) + ": " + e.what());
     }
   }
   if (const std::string defect = find_state_defect(s); !defect.empty())

@@ -10,6 +10,7 @@
 #include <glm/vec3.hpp>
 
 #include "velogrow/core/errors.hpp"
+#include "velogrow/ops/active.hpp"
 
 namespace velogrow {
 
@@ -157,6 +158,50 @@ std::string find_state_defect(const Surface &s) {
     if (ch.size() != un)
       return "int channel '" + name + "' has " + std::to_string(ch.size()) + " values for " +
              std::to_string(n) + " points";
+  }
+  return find_active_defect(s);
+}
+
+std::string find_active_defect(const Surface &s) {
+  const auto &ops = s.active_operators();
+  for (std::size_t k = 0; k < ops.size(); ++k) {
+    const std::string which = "active operator " + std::to_string(k);
+    if (!ops[k])
+      return which + " is missing";
+    const ActiveOperator &op = *ops[k];
+    const std::string kind = op.kind(), &name = op.name();
+    if (kind.empty() || kind.size() > kMaxActiveKindLength)
+      return which + " has a kind of " + std::to_string(kind.size()) + " bytes (must be 1 .. " +
+             std::to_string(kMaxActiveKindLength) + ")";
+    if (name.size() > kMaxChannelNameLength)
+      return which + " has a name of " + std::to_string(name.size()) + " bytes, longer than " +
+             std::to_string(kMaxChannelNameLength);
+    const std::vector<double> state = op.state();
+    if (state.size() > kMaxActiveStateSize)
+      return which + " has " + std::to_string(state.size()) + " state values, more than " +
+             std::to_string(kMaxActiveStateSize);
+    // The loaders rebuild operators through the factory, so what it rejects
+    // could not be read back.
+    try {
+      make_active_operator(kind, name, op.duration(), op.elapsed(), state);
+    } catch (const InvalidInput &e) {
+      return which + ": " + e.what();
+    }
+    for (std::size_t j = 0; j < k; ++j)
+      if (ops[j] && ops[j]->name() == name)
+        return "two active operators are named '" + name + "' (" + std::to_string(j) + " and " +
+               std::to_string(k) + ")";
+    // A missing channel is recreated (as zeros) by the operator's next step,
+    // in memory and after loading alike; one of the wrong type would stop
+    // step() with an error.
+    for (const std::string &ch : op.int_channels())
+      if (s.float_channels().count(ch))
+        return kind + " operator '" + name + "' keeps its state in int channel '" + ch +
+               "', but that is a float channel";
+    for (const std::string &ch : op.float_channels())
+      if (s.int_channels().count(ch))
+        return kind + " operator '" + name + "' keeps its state in float channel '" + ch +
+               "', but that is an int channel";
   }
   return {};
 }

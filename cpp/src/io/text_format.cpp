@@ -8,6 +8,7 @@
 
 #include "velogrow/core/errors.hpp"
 #include "velogrow/io/surface_state.hpp"
+#include "velogrow/ops/active.hpp"
 
 namespace velogrow {
 
@@ -203,6 +204,42 @@ constexpr const char *kKeys[] = {"r_min",
                                  "appended_since_reorder",
                                  "num_points"};
 
+/// An "active" line (its head already read): rebuilds the operator.
+void read_active(Parser &ps, Tokens &t, Surface &s) {
+  const std::size_t k = s.active_operators().size();
+  const std::string which = "active operator " + std::to_string(k);
+  const std::string_view raw_kind = t.next();
+  if (raw_kind.empty())
+    ps.fail(which + " has no kind");
+  const std::string kind = ps.decode_name(raw_kind);
+  if (kind.size() > kMaxActiveKindLength)
+    ps.fail(which + " has a kind of " + std::to_string(kind.size()) + " bytes (at most " +
+            std::to_string(kMaxActiveKindLength) + ")");
+  const std::string_view raw_name = t.next();
+  if (raw_name.empty())
+    ps.fail(which + " (" + kind + ") has no name");
+  const std::string name = ps.decode_name(raw_name);
+  if (name.size() > kMaxChannelNameLength)
+    ps.fail(which + " has a name of " + std::to_string(name.size()) + " bytes, longer than " +
+            std::to_string(kMaxChannelNameLength));
+  const std::string named = kind + " operator '" + name + "'";
+  const double duration = ps.number<double>(t.next(), "the duration of " + named);
+  const double elapsed = ps.number<double>(t.next(), "the elapsed time of " + named);
+  const std::size_t count = t.count();
+  if (count > kMaxActiveStateSize)
+    ps.fail(named + " has " + std::to_string(count) + " state values (at most " +
+            std::to_string(kMaxActiveStateSize) + ")");
+  std::vector<double> state(count);
+  for (std::size_t j = 0; j < count; ++j)
+    state[j] = ps.number<double>(
+        t.next(), [&] { return "state value " + std::to_string(j) + " of " + named; });
+  try {
+    s.active_operators().push_back(make_active_operator(kind, name, duration, elapsed, state));
+  } catch (const InvalidInput &e) {
+    ps.fail(which + ": " + e.what());
+  }
+}
+
 } // namespace
 
 std::string serialize_text(const Surface &s) {
@@ -271,6 +308,23 @@ std::string serialize_text(const Surface &s) {
     channel("float", name, ch);
   for (const auto &[name, ch] : s.int_channels())
     channel("int", name, ch);
+  if (!s.active_operators().empty())
+    out += "# active <kind> <name> <duration> <elapsed> <state...>\n";
+  for (const auto &op : s.active_operators()) {
+    out += "active ";
+    out += encode_name(op->kind());
+    out += ' ';
+    out += encode_name(op->name());
+    for (const double v : {op->duration(), op->elapsed()}) {
+      out += ' ';
+      put(out, v);
+    }
+    for (const double v : op->state()) {
+      out += ' ';
+      put(out, v);
+    }
+    out += '\n';
+  }
   out += "end\n";
   return out;
 }
@@ -278,6 +332,7 @@ std::string serialize_text(const Surface &s) {
 Surface deserialize_text(std::string_view text, std::string_view source) {
   Parser ps(text, source);
   std::string_view line;
+  int version = 0;
   // The header must be the very first line.
   {
     const std::size_t end = text.find('\n');
@@ -290,9 +345,9 @@ Surface deserialize_text(std::string_view text, std::string_view source) {
       ps.fail("bad header: not a velogrow text surface file (expected '" +
               std::string(kTextHeader) + " " + std::to_string(kTextFormatVersion) + "')");
     const std::string_view vt = t.next();
-    const int version = ps.number<int>(vt, "the format version");
-    if (version != kTextFormatVersion)
-      ps.fail("unsupported format version " + std::to_string(version) + " (this build reads " +
+    version = ps.number<int>(vt, "the format version");
+    if (version < 1 || version > kTextFormatVersion)
+      ps.fail("unsupported format version " + std::to_string(version) + " (this build reads 1 to " +
               std::to_string(kTextFormatVersion) + ")");
     if (!t.next().empty())
       ps.fail("unexpected text after the format version");
@@ -305,7 +360,7 @@ Surface deserialize_text(std::string_view text, std::string_view source) {
   bool have_line = false;
   while ((have_line = ps.next_line(line))) {
     const std::string_view first = Tokens(line).next();
-    if (first == "pt" || first == "channel" || first == "end")
+    if (first == "pt" || first == "channel" || first == "active" || first == "end")
       break;
     const std::size_t eq = line.find('=');
     if (eq == std::string_view::npos)
@@ -426,8 +481,14 @@ Surface deserialize_text(std::string_view text, std::string_view source) {
         ps.fail("unexpected text after 'end'");
       break;
     }
+    if (head == "active" && version >= 2) {
+      read_active(ps, t, s);
+      continue;
+    }
     if (head != "channel")
-      ps.fail("expected 'channel' or 'end', found '" + std::string(head) + "'");
+      ps.fail(std::string(version >= 2 ? "expected 'channel', 'active' or 'end'"
+                                       : "expected 'channel' or 'end'") +
+              ", found '" + std::string(head) + "'");
     const std::string_view type = t.next();
     if (type != "float" && type != "int")
       ps.fail("channel type must be float or int, not '" + std::string(type) + "'");

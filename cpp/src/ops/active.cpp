@@ -1,6 +1,9 @@
 #include "velogrow/ops/active.hpp"
 
 #include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <limits>
 
 #include "velogrow/core/errors.hpp"
 
@@ -21,6 +24,21 @@ bool name_in_use(const Surface &s, const std::string &name) {
       return true;
   return false;
 }
+
+std::string num(double v) {
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
+
+struct KindInfo {
+  const char *kind;
+  std::size_t state_size;
+  std::shared_ptr<ActiveOperator> (*restore)(double, std::span<const double>);
+};
+constexpr KindInfo kKinds[] = {{"thorn", 6, detail::restore_thorn},
+                               {"gravity", 10, detail::restore_gravity},
+                               {"twist", 6, detail::restore_twist}};
 } // namespace
 
 void ActiveOperator::on_attach(Surface &, const std::string &name) {
@@ -43,6 +61,10 @@ void FieldOperator::on_attach(Surface &s, const std::string &name) {
   members_.clear();
   for (const char *suffix : kDv)
     s.float_channel(name + suffix);
+}
+
+std::vector<std::string> FieldOperator::float_channels() const {
+  return {name() + kDv[0], name() + kDv[1], name() + kDv[2]};
 }
 
 void FieldOperator::update(Surface &s, float dt) {
@@ -110,6 +132,43 @@ std::vector<std::string> active_names(const Surface &s) {
   for (const auto &op : s.active_operators())
     out.push_back(op->name());
   return out;
+}
+
+std::shared_ptr<ActiveOperator> make_active_operator(const std::string &kind,
+                                                     const std::string &name, double duration,
+                                                     double elapsed,
+                                                     std::span<const double> state) {
+  const KindInfo *info = nullptr;
+  for (const KindInfo &k : kKinds)
+    if (kind == k.kind)
+      info = &k;
+  if (!info)
+    throw InvalidInput("unknown active operator kind '" + kind +
+                       "' (known: thorn, gravity, twist)");
+  const std::string what = kind + " operator '" + name + "'";
+  if (name.empty())
+    throw InvalidInput(kind + " operator has an empty name");
+  if (!std::isfinite(duration) || duration < 0.0)
+    throw InvalidInput(what + ": duration " + num(duration) + " is not a finite value >= 0");
+  if (!std::isfinite(elapsed) || elapsed < 0.0)
+    throw InvalidInput(what + ": elapsed " + num(elapsed) + " is not a finite value >= 0");
+  if (state.size() != info->state_size)
+    throw InvalidInput(what + ": state has " + std::to_string(state.size()) + " values, expected " +
+                       std::to_string(info->state_size));
+  constexpr double kMaxFloat = std::numeric_limits<float>::max();
+  for (std::size_t k = 0; k < state.size(); ++k)
+    if (!std::isfinite(state[k]) || std::abs(state[k]) > kMaxFloat)
+      throw InvalidInput(what + ": state value " + std::to_string(k) + " = " + num(state[k]) +
+                         " is not a finite float");
+  std::shared_ptr<ActiveOperator> op;
+  try {
+    op = info->restore(duration, state);
+  } catch (const InvalidInput &e) {
+    throw InvalidInput(what + ": " + e.what());
+  }
+  op->name_ = name;
+  op->elapsed_ = elapsed;
+  return op;
 }
 
 void Surface::run_active_operators(float dt) {

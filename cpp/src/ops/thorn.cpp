@@ -1,9 +1,11 @@
 #include "velogrow/ops/thorn.hpp"
 
+#include <charconv>
 #include <cmath>
 
 #include <glm/geometric.hpp>
 
+#include "velogrow/core/errors.hpp"
 #include "velogrow/ops/active.hpp"
 
 namespace velogrow {
@@ -21,9 +23,22 @@ public:
   ThornTrend(const ThornParams &p, const glm::vec3 &trend, Mask members)
       : FieldOperator(p.duration, std::move(members)), trend_(trend), radius_(p.radius),
         strength_(p.trend_strength), stop_(p.stop_at_end) {}
+  /// An attached trend as saved (see make_active_operator).
+  ThornTrend(double duration, const glm::vec3 &trend, float radius, float strength, bool stop)
+      : FieldOperator(duration, {}), trend_(trend), radius_(radius), strength_(strength),
+        stop_(stop) {}
   std::string kind() const override { return "thorn"; }
   std::shared_ptr<ActiveOperator> clone() const override {
     return std::make_shared<ThornTrend>(*this);
+  }
+  std::vector<double> state() const override {
+    return {trend_.x, trend_.y, trend_.z, radius_, strength_, stop_ ? 1.0 : 0.0};
+  }
+  std::vector<std::string> float_channels() const override {
+    std::vector<std::string> out = FieldOperator::float_channels();
+    for (const char *suffix : kOrigin)
+      out.push_back(name() + suffix);
+    return out;
   }
   void on_attach(Surface &s, const std::string &name) override {
     FieldOperator::on_attach(s, name);
@@ -71,6 +86,22 @@ private:
   Array<float> *origin_[3] = {nullptr, nullptr, nullptr}; // valid during one update
 };
 } // namespace
+
+std::shared_ptr<ActiveOperator> detail::restore_thorn(double duration, std::span<const double> st) {
+  const auto f = [&](std::size_t k) { return static_cast<float>(st[k]); };
+  const auto show = [&](std::size_t k) {
+    char buf[64];
+    return std::string(buf, std::to_chars(buf, buf + sizeof buf, st[k]).ptr);
+  };
+  if (!(f(3) > 0.0f))
+    throw InvalidInput("radius " + show(3) + " (state value 3) must be > 0");
+  if (f(4) < 0.0f)
+    throw InvalidInput("trend_strength " + show(4) + " (state value 4) must be >= 0");
+  if (st[5] != 0.0 && st[5] != 1.0)
+    throw InvalidInput("stop_at_end " + show(5) + " (state value 5) must be 0 or 1");
+  return std::make_shared<ThornTrend>(duration, glm::vec3(f(0), f(1), f(2)), f(3), f(4),
+                                      st[5] != 0.0);
+}
 
 ThornResult thorn(Surface &s, const Center &center, const ThornParams &p, const Mask &mask) {
   require_positive("radius", p.radius);

@@ -15,8 +15,14 @@ public:
   Twist(const TwistParams &p, const glm::vec3 &axis, double duration, Mask members)
       : FieldOperator(duration, std::move(members)), pivot_(p.pivot),
         omega_(p.angular_speed * axis) {}
+  /// An attached operator as saved (see make_active_operator).
+  Twist(double duration, const glm::vec3 &pivot, const glm::vec3 &omega)
+      : FieldOperator(duration, {}), pivot_(pivot), omega_(omega) {}
   std::string kind() const override { return "twist"; }
   std::shared_ptr<ActiveOperator> clone() const override { return std::make_shared<Twist>(*this); }
+  std::vector<double> state() const override {
+    return {pivot_.x, pivot_.y, pivot_.z, omega_.x, omega_.y, omega_.z};
+  }
   void finish(Surface &s) override {
     FieldOperator::finish(s);
     s.remove_channel(name());
@@ -46,6 +52,14 @@ private:
   float dt_ = 1.0f, c_ = 1.0f, sn_ = 0.0f;
 };
 } // namespace
+
+std::shared_ptr<ActiveOperator> detail::restore_twist(double duration, std::span<const double> st) {
+  const auto v = [&](std::size_t k) {
+    return glm::vec3(static_cast<float>(st[k]), static_cast<float>(st[k + 1]),
+                     static_cast<float>(st[k + 2]));
+  };
+  return std::make_shared<Twist>(duration, v(0), v(3));
+}
 
 std::string twist(Surface &s, const TwistParams &p, const Mask &mask) {
   require_finite_point("pivot", p.pivot);

@@ -2,9 +2,9 @@
 // The binary surface file (.vgs): the exact state of a growing surface,
 // little-endian, floats bit-exact, protected by a checksum.
 //
-// Layout, version 1 (offsets in bytes; all integers little-endian):
+// Layout, version 2 (offsets in bytes; all integers little-endian):
 //     0  char[8]  magic "VELOGROW"
-//     8  u32      format version (1)
+//     8  u32      format version (2; 1 is read too)
 //    12  u32      endianness marker 0x01020304 (bytes 04 03 02 01)
 //    16  f32 x 6  Params r_min, r_max, dt, cell_size, substep_fraction, relax
 //    40  u8       Params face_normals (0 or 1)
@@ -22,8 +22,15 @@
 //        u32      channel count C, then per channel:
 //                   u8 type (0 float32, 1 int32), u32 name length L
 //                   (1 .. 4096), L bytes of name, N x 4 bytes of values
+//        u32      active operator count A (version 2 on), then per operator,
+//                 in run order (ops/active.hpp, make_active_operator):
+//                   u32 kind length (1 .. 64), kind bytes ("thorn", ...),
+//                   u32 name length (1 .. 4096), name bytes,
+//                   f64 duration, f64 elapsed,
+//                   u32 state size S (0 .. 64), f64[S] state()
 //        u64      FNV-1a 64 checksum of every byte before it
-// Nothing may follow the checksum.
+// Nothing may follow the checksum. A version 1 file has no operator section
+// and loads with no active operators.
 #include <cstdint>
 #include <string>
 #include <string_view>
@@ -33,7 +40,8 @@
 namespace velogrow {
 
 inline constexpr std::string_view kBinaryMagic = "VELOGROW";
-inline constexpr uint32_t kBinaryFormatVersion = 1;
+/// The version written; every version from 1 up to it is read.
+inline constexpr uint32_t kBinaryFormatVersion = 2;
 
 /// Encodes s. Throws InvalidInput if s's state is not sound (see
 /// find_state_defect), so every file written can be read back.

@@ -25,8 +25,17 @@ inline constexpr std::size_t kMaxChannelNameLength = 4096;
 /// ring[k+1]) found in the same rotational order in the rings of its other two
 /// vertices (which also makes the boundary flags consistent); channels with
 /// non-empty, unique names of at most kMaxChannelNameLength bytes, one finite
-/// value per point. Valences are checked before any ring is read.
+/// value per point; then find_active_defect. Valences are checked before any
+/// ring is read.
 std::string find_state_defect(const Surface &s);
+
+/// The part of find_state_defect about the active operators: each has a
+/// kind of 1 .. kMaxActiveKindLength bytes, a name of at most
+/// kMaxChannelNameLength bytes unique among them, at most
+/// kMaxActiveStateSize state values, a record make_active_operator accepts
+/// (so a saved operator can be rebuilt), and channels of the right type
+/// where they exist (ops/active.hpp).
+std::string find_active_defect(const Surface &s);
 
 /// A surface of n points (n == 0 or n >= 3) with the given (valid) params,
 /// for a loader to overwrite: attributes hold placeholders, valences are 0

@@ -10,7 +10,14 @@
 // last step's contribution and adds the new one; since resampling averages
 // velocities and float channels alike, the removal stays exact for spawned
 // and fused points.
+//
+// The operator objects themselves are saved by the surface file formats as
+// a record (kind, name, duration, elapsed, state()) and rebuilt by
+// make_active_operator, so a loaded surface continues exactly as the saved
+// one would have.
+#include <cstddef>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -28,6 +35,12 @@ public:
   virtual std::string kind() const = 0;
   /// A copy with the same state (for copying a surface's operators).
   virtual std::shared_ptr<ActiveOperator> clone() const = 0;
+  /// The kind's parameters, in the order make_active_operator takes them
+  /// (float fields widened to double, so they round-trip exactly).
+  virtual std::vector<double> state() const = 0;
+  /// Names of the channels holding the operator's per-point state.
+  virtual std::vector<std::string> int_channels() const { return {}; }
+  virtual std::vector<std::string> float_channels() const { return {}; }
 
   const std::string &name() const { return name_; }
   double elapsed() const { return elapsed_; }
@@ -48,6 +61,9 @@ protected:
   virtual void update(Surface &s, float dt) = 0;
 
 private:
+  friend std::shared_ptr<ActiveOperator> make_active_operator(const std::string &,
+                                                              const std::string &, double, double,
+                                                              std::span<const double>);
   std::string name_;
   double duration_ = 0.0;
   double elapsed_ = 0.0;
@@ -59,6 +75,10 @@ class FieldOperator : public ActiveOperator {
 public:
   void on_attach(Surface &s, const std::string &name) override;
   void finish(Surface &s) override;
+  /// The members channel (the operator's name).
+  std::vector<std::string> int_channels() const override { return {name()}; }
+  /// "<name>.dvx", "<name>.dvy", "<name>.dvz".
+  std::vector<std::string> float_channels() const override;
 
 protected:
   FieldOperator(double duration, Mask members)
@@ -85,5 +105,31 @@ void detach_active(Surface &s, const std::string &name = "");
 
 /// Names of the attached active operators, in run order.
 std::vector<std::string> active_names(const Surface &s);
+
+/// Longest kind name and state the file formats accept.
+inline constexpr std::size_t kMaxActiveKindLength = 64;
+inline constexpr std::size_t kMaxActiveStateSize = 64;
+
+/// Rebuilds an attached operator from its saved record (what a file loader
+/// calls, after restoring the channels that hold its per-point state): kind,
+/// name, duration, elapsed seconds and state() as returned by the saved
+/// operator. The result is not attached anywhere (push it onto
+/// Surface::active_operators()). Throws InvalidInput, naming the problem,
+/// for an unknown kind, an empty name, a negative or non-finite duration or
+/// elapsed time, a state of the wrong length, or a state value out of range.
+///   thorn:   trend x y z, radius (> 0), trend_strength (>= 0), stop_at_end (0 or 1)
+///   gravity: axis_origin x y z, axis x y z, direction x y z, strength
+///   twist:   pivot x y z, omega x y z (angular_speed * axis)
+std::shared_ptr<ActiveOperator> make_active_operator(const std::string &kind,
+                                                     const std::string &name, double duration,
+                                                     double elapsed, std::span<const double> state);
+
+namespace detail {
+/// Per-kind halves of make_active_operator (defined next to each kind); the
+/// state's length is already checked and every value is a finite float.
+std::shared_ptr<ActiveOperator> restore_thorn(double duration, std::span<const double> state);
+std::shared_ptr<ActiveOperator> restore_gravity(double duration, std::span<const double> state);
+std::shared_ptr<ActiveOperator> restore_twist(double duration, std::span<const double> state);
+} // namespace detail
 
 } // namespace velogrow
