@@ -2,7 +2,9 @@
 Blender): blender -b -P docs/scripts/blender_render.py -- a.ply b.obj ...
 
 Vertex colours are shown when the file has them (PLY). Used by the other
-scripts in this folder; `render(paths)` calls Blender from plain Python.
+scripts in this folder; `render(paths, size=(640, 480), fit=False)` calls
+Blender from plain Python. Options before the files: `--size WxH` sets the
+resolution, `--fit` moves the camera (same direction) to fit the model.
 """
 
 import pathlib
@@ -10,15 +12,26 @@ import subprocess
 import sys
 
 
-def render(paths):
+def render(paths, size=(640, 480), fit=False):
     """Runs headless Blender on this script for the given mesh files."""
-    subprocess.run(["blender", "-b", "--python-exit-code", "1", "-P", __file__, "--",
-                    *map(str, paths)], check=True, stdout=subprocess.DEVNULL,
-                   stderr=subprocess.DEVNULL)
+    opts = ["--size", f"{size[0]}x{size[1]}"] + ["--fit"] * fit
+    subprocess.run(["blender", "-b", "--factory-startup", "--python-exit-code", "1",
+                    "-P", __file__, "--", *opts, *map(str, paths)],
+                   check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
 
 
 def _render_in_blender(paths):
     import bpy  # only inside Blender
+
+    resolution, fit = (640, 480), False
+    while paths and paths[0].startswith("--"):
+        if paths[0] == "--size":
+            resolution = tuple(int(v) for v in paths[1].split("x"))
+            paths = paths[2:]
+        elif paths[0] == "--fit":
+            fit, paths = True, paths[1:]
+        else:
+            raise SystemExit(f"blender_render.py: unknown option {paths[0]}")
 
     for path in map(pathlib.Path, paths):
         bpy.ops.wm.read_factory_settings(use_empty=True)
@@ -33,8 +46,7 @@ def _render_in_blender(paths):
         scene.render.engine = "BLENDER_WORKBENCH"
         scene.display.shading.light = "STUDIO"
         scene.display.shading.color_type = "VERTEX" if path.suffix == ".ply" else "OBJECT"
-        scene.render.resolution_x = 640
-        scene.render.resolution_y = 480
+        scene.render.resolution_x, scene.render.resolution_y = resolution
         scene.world = bpy.data.worlds.new("w")
         cam = bpy.data.objects.new("cam", bpy.data.cameras.new("cam"))
         scene.collection.objects.link(cam)
@@ -44,6 +56,10 @@ def _render_in_blender(paths):
         size = max(ob.dimensions)
         cam.location = centre + type(centre)((1.2 * size, -1.8 * size, 1.2 * size))
         cam.rotation_euler = (centre - cam.location).to_track_quat("-Z", "Y").to_euler()
+        if fit:  # the closest camera (same rotation) that sees every vertex, 10% back
+            coords = [c for v in verts for c in v]
+            loc, _ = cam.camera_fit_coords(bpy.context.evaluated_depsgraph_get(), coords)
+            cam.location = loc + (cam.location - centre).normalized() * 0.1 * (loc - centre).length
         scene.render.filepath = str(path.with_suffix(".png"))
         bpy.ops.render.render(write_still=True)
 

@@ -132,7 +132,7 @@ def strawberry(g, **p):
 
 BANANA = dict(
     curve=Param(0.6, 0.0, 1.5, "sideways pull at the ends (the curve, table 7.4 H)"),
-    stretch=Param(1.0, 0.2, 2.0, "up/down stretching speed at the axis"),
+    stretch=Param(1.0, 0.2, 2.0, "up/down stretching speed of the two halves"),
     stage1=Param(3.0, 0.0, 10.0, "seconds of the stripe stage"),
     stage2=Param(12.0, 1.0, 20.0, "seconds of the stretching stage"),
 )
@@ -147,17 +147,21 @@ def banana_base(g, curve, stretch, stage1, stage2):
             ops.gaussian(s, on_sphere(4.0, az, el), sigma=1.5, distance=4.0, scale=0.6,
                          blend="max")
     g.grow(s, stage1)
-    p = s.positions
-    R = float(np.max(np.abs(p[:, 2])))
-    rxy = np.linalg.norm(p[:, :2], axis=1)
-    rad = float(rxy.max())
+    R = float(np.max(np.abs(s.positions[:, 2])))
     ang = g.rng.uniform(0, 2 * math.pi)
-    side = np.array([math.cos(ang), math.sin(ang), 0.0], np.float32)
-    up = np.sign(p[:, 2])[:, None] * np.array([0, 0, 1], np.float32)
-    v = stretch * up * np.clip(1.0 - rxy / (1.2 * rad), 0, 1)[:, None]
-    v += curve * g.rng.uniform(0.85, 1.15) * (np.abs(p[:, 2]) / R)[:, None] * side
-    s.velocities = v.astype(np.float32)
-    g.grow(s, stage2)
+    side = np.array([math.cos(ang), math.sin(ang), 0.0])
+    c = curve * g.rng.uniform(0.85, 1.15)
+
+    # Both halves stretched apart along z and pulled sideways by a smooth field
+    # of the current positions (re-evaluated every step): the sideways pull
+    # grows with (z / R)^2, so the long axis bends into an arc. (Velocities
+    # assigned once, growing with |z|, kinked the axis into a V at the middle.)
+    def field(s):
+        z = s.positions[:, 2].astype(np.float64)
+        v = np.outer(c * (z / R) ** 2 / (1.0 + (z / R) ** 2), side)
+        v[:, 2] = stretch * np.tanh(z / 2.0)
+        return v
+    g.grow(s, stage2, field=field)
     return s
 
 
