@@ -131,7 +131,9 @@ class VELOGROW_OT_grow(_Guarded, bpy.types.Operator):
     def run(self, context):
         # Background mode has no modal operators: run one batch.
         obj = active_growth(context)
+        tick_mod.begin_run(obj)
         rep = tick_mod.tick(obj, wait=True)
+        tick_mod.end_run(obj)
         bridge.save_state(obj, bridge.session_for(obj))
         self.report({'INFO'}, f"{rep.steps} steps, {rep.points:,} points")
         return {'FINISHED'}
@@ -148,10 +150,14 @@ class VELOGROW_OT_grow(_Guarded, bpy.types.Operator):
         if obj.velogrow.running:  # the button toggles: a second press pauses
             obj.velogrow.running = False
             return {'CANCELLED'}
+        try:
+            tick_mod.begin_run(obj)
+        except user_errors() as exc:
+            self.report({'ERROR'}, message(exc))
+            return {'CANCELLED'}
         obj.velogrow.running = True
         obj.velogrow.status = ""
         self._obj_name = obj.name
-        tick_mod.begin_run(obj)
         wm = context.window_manager
         self._timer = wm.event_timer_add(self.interval, window=context.window)
         wm.modal_handler_add(self)

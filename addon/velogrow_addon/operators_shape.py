@@ -344,7 +344,12 @@ class BranchGrowth:
         s.step()
         for b in live:
             b.net.advance(s)
-            if b.state == "finished":  # its points come to rest
+            st = b.state
+            if st != b.vg_place:
+                b.vg_place, b.vg_steps_in = st, 0
+            else:
+                b.vg_steps_in += 1
+            if st == "finished":  # its points come to rest
                 p = s.positions.astype(np.float64)
                 d = np.linalg.norm(p - b.centre, axis=1)
                 w = 1.0 - np.clip((d - b.radius) / max(b.shell, 1e-6), 0.0, 1.0)
@@ -371,13 +376,87 @@ class BranchGrowth:
         return done
 
     def describe(self):
+        """The inner program's description plus every branch's state, from
+        which restore_branches() continues them after undo or reopening."""
         d = self.inner.describe()
-        d["branches"] = [{"k": b.k, "state": b.state, "centre": [float(x) for x in b.centre]}
-                         for b in self.branches]
+        d["branches"] = [branch_state(b) for b in self.branches]
         return d
 
     def close(self):
         self.inner.close()
+
+
+def new_branch(s, k, seed_point, out, radius, speed, grow_steps, out_steps, angle,
+               angular_speed, up_steps):
+    branching = native.vg.recipes.branching
+    b = branching.Branch(k, s, seed_point, out, radius, speed, grow_steps=grow_steps,
+                         out_steps=out_steps, angle=angle, angular_speed=angular_speed,
+                         up_steps=up_steps)
+    b.vg_params = dict(seed=[float(x) for x in seed_point], grow_steps=int(grow_steps),
+                       out_steps=int(out_steps), up_steps=int(up_steps))
+    b.vg_place, b.vg_steps_in = b.state, 0
+    return b
+
+
+def branch_state(b):
+    return dict(b.vg_params, k=b.k, out=[float(x) for x in b.out], radius=b.radius,
+                shell=b.shell, speed=b.speed, angle=b.angle, angular_speed=b.angular_speed,
+                theta=b.theta, centre=[float(x) for x in b.centre], place=b.state,
+                steps_in=b.vg_steps_in)
+
+
+def _remaining_net(d, dt):
+    """The branch net from the place it was in, with the time already spent
+    there taken off its way out (the entered place's operators already ran)."""
+    branching = native.vg.recipes.branching
+    spec = branching.branch_net(d["k"], d["seed"], d["grow_steps"], d["out_steps"],
+                                d["angle"], d["angular_speed"], d["up_steps"])
+    names = [p["name"] for p in spec["places"]]
+    place = d["place"] if d["place"] in names else names[0]
+    keep = names[names.index(place):]
+    spec["places"] = [{"name": place, "initial": True}] + [
+        p for p in spec["places"] if p["name"] in keep[1:]]
+    spec["transitions"] = [tr for tr in spec["transitions"] if tr["from"] in keep]
+    for tr in spec["transitions"]:
+        if tr["from"] != place:
+            continue
+        if tr["kind"] == "timed":
+            tr["steps"] = max(1, int(tr["steps"]) - int(d["steps_in"]))
+        elif tr["kind"] == "conditional" and tr.get("query") == "elapsed_time":
+            left = (d["angle"] - d["theta"]) / max(d["angular_speed"], 1e-9)
+            tr["threshold"] = max(0.5 * dt, left)
+    return native.vg.petri.PetriNet(spec)
+
+
+def restore_branches(obj, sess, program_json):
+    """Continues the stored branch nets of a reloaded session (undo, reopen)."""
+    import json
+    try:
+        prog = json.loads(program_json or "{}")
+    except ValueError:
+        return 0
+    states = [d for d in prog.get("branches", ()) if d.get("place") != "finished"]
+    if not states or isinstance(sess.program, BranchGrowth) or sess.program.kind != "free":
+        return 0
+    s = sess.surface
+    branching = native.vg.recipes.branching
+    wrapper = BranchGrowth(sess.program)
+    for d in prog["branches"]:
+        b = branching.Branch.__new__(branching.Branch)
+        b.k = int(d["k"])
+        b.out = np.asarray(d["out"], dtype=float)
+        b.radius, b.shell, b.speed = float(d["radius"]), float(d["shell"]), float(d["speed"])
+        b.angle, b.angular_speed = float(d["angle"]), float(d["angular_speed"])
+        b.theta = float(d["theta"])
+        b.centre = np.asarray(d["centre"], dtype=float)
+        b.path = [b.centre.copy()]
+        b.vg_params = {k: d[k] for k in ("seed", "grow_steps", "out_steps", "up_steps")}
+        b.net = _remaining_net(d, float(s.params.dt))
+        b.net.start(s)
+        b.vg_place, b.vg_steps_in = b.state, int(d["steps_in"])
+        wrapper.add(b)
+    sess.program = wrapper
+    return len(states)
 
 
 class VELOGROW_OT_branch_net(_Located, _ShapeOperator, bpy.types.Operator):
@@ -423,12 +502,9 @@ class VELOGROW_OT_branch_net(_Located, _ShapeOperator, bpy.types.Operator):
         k = 0
         while f"branch{k}" in s.channels:
             k += 1
-        branching = native.vg.recipes.branching
-        b = branching.Branch(k, s, p[best].astype(np.float64), out, self.radius, self.speed,
-                             grow_steps=self.grow_steps, out_steps=self.out_steps,
-                             angle=self.angle, angular_speed=self.angular_speed,
-                             up_steps=self.up_steps)
-        prog.add(b)
+        prog.add(new_branch(s, k, p[best].astype(np.float64), out, self.radius, self.speed,
+                            self.grow_steps, self.out_steps, self.angle, self.angular_speed,
+                            self.up_steps))
         return f"branch net {k} at point {best}"
 
 

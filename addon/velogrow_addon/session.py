@@ -247,6 +247,12 @@ class Session:
         self.start(n)
         return self.wait()
 
+    def continue_freely(self):
+        """After a finished recipe: further runs are free growth."""
+        if self.program.kind == "recipe" and self.program.finished:
+            surface = self.surface
+            self.program = FreeGrowth(surface)
+
     @property
     def recipe_finished(self):
         return self.program.kind == "recipe" and self.program.finished

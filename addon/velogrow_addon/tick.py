@@ -26,6 +26,8 @@ _runs = {}
 
 
 def begin_run(obj):
+    """A new run: a model whose recipe has finished grows on freely."""
+    bridge.session_for(obj).continue_freely()
     _runs[obj.velogrow.uid] = [time.perf_counter(), 0]
 
 

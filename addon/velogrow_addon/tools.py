@@ -19,6 +19,7 @@ import math
 
 import bpy
 import numpy as np
+from bpy.app.handlers import persistent
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, PointerProperty
 from mathutils import Vector
 
@@ -97,24 +98,36 @@ def radius_of(st, kind):
 # --- picking --------------------------------------------------------------------------
 
 
+def _ray_frame(direction):
+    """(3, 3) float32 columns u, v, d: the ray's direction d and two axes across it."""
+    d = np.asarray(direction, dtype=np.float64)
+    d = d / max(np.linalg.norm(d), 1e-30)
+    a = np.array([1.0, 0.0, 0.0]) if abs(d[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    u = np.cross(d, a)
+    u /= np.linalg.norm(u)
+    v = np.cross(d, u)
+    return np.stack([u, v, d], axis=1)
+
+
 def nearest_on_ray(points, origin, direction, tolerance):
     """Index of the point nearest the viewer among those within ``tolerance``
     of the ray (origin + t direction, t > 0), or None. Vectorised numpy.
 
     The front-most points inside the pick cylinder are found first (a closed
     surface also crosses the cylinder on its far side); among those within a
-    few tolerances of the nearest, the one closest to the ray wins."""
-    p = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+    few tolerances of the nearest, the one closest to the ray wins. One
+    float32 matrix product per call (about 10 ms for a million points)."""
+    p = np.asarray(points).reshape(-1, 3)
     if len(p) == 0:
         return None
-    o = np.asarray(origin, dtype=np.float64)
-    d = np.asarray(direction, dtype=np.float64)
-    d = d / max(np.linalg.norm(d), 1e-30)
-    rel = p - o
-    t = rel @ d
-    perp2 = np.einsum("ij,ij->i", rel, rel) - t * t
-    ok = (t > 0.0) & (perp2 <= tolerance * tolerance)
-    idx = np.flatnonzero(ok)
+    frame = _ray_frame(direction)
+    o = np.asarray(origin, dtype=np.float64) @ frame
+    q = p.astype(np.float32, copy=False) @ frame.astype(np.float32)
+    a = q[:, 0] - np.float32(o[0])
+    b = q[:, 1] - np.float32(o[1])
+    perp2 = a * a + b * b
+    t = q[:, 2] - np.float32(o[2])
+    idx = np.flatnonzero((perp2 <= tolerance * tolerance) & (t > 0.0))
     if len(idx) == 0:
         return None
     front = t[idx].min()
@@ -124,10 +137,11 @@ def nearest_on_ray(points, origin, direction, tolerance):
 
 def surface_normal(points, i, towards, reach=2.5):
     """Unit normal at point i from its neighbours within ``reach`` (the least
-    principal direction of their spread), turned to face ``towards``."""
-    p = np.asarray(points, dtype=np.float64).reshape(-1, 3)
-    c = p[i]
-    rel = p - c
+    principal direction of their spread), turned to face against ``towards``."""
+    p = np.asarray(points).reshape(-1, 3)
+    c = p[i].astype(np.float32)
+    slab = np.flatnonzero(np.abs(p[:, 0] - c[0]) <= reach)  # a cheap pre-selection
+    rel = p[slab].astype(np.float64) - c
     near = rel[np.einsum("ij,ij->i", rel, rel) <= reach * reach]
     n = None
     if len(near) >= 4:
@@ -202,12 +216,26 @@ def _view_vector(rv3d):
 # --- applying ---------------------------------------------------------------------------
 
 
+def keep_growth(obj):
+    """During a run the object holds the state of the last stop or operator;
+    store the growth since then as its own undo step, so undoing a click
+    returns to the surface as it was when clicked (not to the last stop)."""
+    sess = bridge.session_for(obj)
+    sess.wait()  # the batch in flight lands first
+    bridge.stream(obj, sess)
+    bridge.save_state(obj, sess)
+    bpy.ops.ed.undo_push(message="Growth")
+
+
 def apply_kind(context, kind, location, trend=None, undo=True):
     """Runs the kind's operator at a world location through bpy.ops (one undo
     step when ``undo``). ``trend`` is a world direction for a Thorn, or None
     (the settings' Normal / View). Returns the operator's result set."""
     st = settings(context)
     loc = tuple(location)
+    obj = context.active_object
+    if undo and bridge.is_growth(obj) and obj.velogrow.running:
+        keep_growth(obj)
     if kind == 'THORN':
         kw = dict(radius=st.thorn_radius, thinness=st.thorn_thinness, scale=st.thorn_scale,
                   duration=st.thorn_duration)
@@ -258,9 +286,13 @@ def _set_hover(context, kind, hit, drag=None):
     if hit is None:
         _hover.clear()
     else:
+        try:
+            unit, name = bridge.unit_length(hit.obj), hit.obj.name
+        except ReferenceError:  # reloaded by an undo: keep the last size
+            unit, name = _hover.get("unit", 1.0), _hover.get("obj", "")
         _hover.update(region=region.as_pointer() if region else 0, kind=kind,
-                      centre=hit.world.copy(), normal=hit.normal.copy(),
-                      unit=bridge.unit_length(hit.obj), obj=hit.obj.name, drag=drag)
+                      centre=hit.world.copy(), normal=hit.normal.copy(), unit=unit, obj=name,
+                      drag=drag)
     if context.area is not None:
         context.area.tag_redraw()
 
@@ -355,7 +387,7 @@ class VELOGROW_OT_tool_hover(_ToolOp, bpy.types.Operator):
         try:
             o, d = mouse_ray(context, (event.mouse_region_x, event.mouse_region_y))
             _set_hover(context, self.kind, ray_hit(context, o, d))
-        except user_errors():
+        except Exception:  # hovering never raises into the UI (e.g. mid-undo)
             _hover.clear()
         return {'PASS_THROUGH'}
 
@@ -368,6 +400,7 @@ class VELOGROW_OT_tool_apply(_ToolOp, bpy.types.Operator):
     bl_options = {'INTERNAL'}
 
     _hit = None
+    _obj_name = ""
     _press = (0, 0)
     _trend = None
 
@@ -387,6 +420,7 @@ class VELOGROW_OT_tool_apply(_ToolOp, bpy.types.Operator):
                         f"{self.kind.title()}")
             return {'CANCELLED'}
         self._hit, self._press, self._trend = hit, coord, None
+        self._obj_name = hit.obj.name  # the object may be reloaded by an undo meanwhile
         _set_hover(context, self.kind, hit)
         context.window_manager.modal_handler_add(self)
         return {'RUNNING_MODAL'}
@@ -419,7 +453,7 @@ class VELOGROW_OT_tool_apply(_ToolOp, bpy.types.Operator):
 
     def _apply(self, context):
         hit = self._hit
-        obj = bpy.data.objects.get(hit.obj.name) if hit.obj else None
+        obj = bpy.data.objects.get(self._obj_name)
         if obj is None or not bridge.is_growth(obj):
             self.report({'ERROR'}, "the growth object is gone")
             return {'CANCELLED'}
@@ -471,20 +505,30 @@ class VELOGROW_OT_tool_resize(_ToolOp, bpy.types.Operator):
             if context.area is not None:
                 context.area.tag_redraw()
             return {'FINISHED'}
-        from bpy_extras import view3d_utils
         self._start = getattr(st, name)
         mouse = Vector((event.mouse_region_x, event.mouse_region_y))
-        c = None
-        if _hover and _hover.get("kind") == self.kind:
-            c = view3d_utils.location_3d_to_region_2d(context.region, context.region_data,
-                                                      _hover["centre"])
-        if c is None:
-            c = mouse - Vector((100.0, 0.0))
-        self._centre2d = c
-        self._ref = max((mouse - c).length, 5.0)
+        # As sculpt mode's F: the mouse starts on the brush circle's rim and the
+        # value follows its distance from the centre (to the left of the mouse).
+        self._ref = self._radius_px(context) if self.mode == 'RADIUS' else 100.0
+        self._centre2d = mouse - Vector((self._ref, 0.0))
         context.window_manager.modal_handler_add(self)
         self._status(context)
         return {'RUNNING_MODAL'}
+
+    def _radius_px(self, context):
+        """The brush circle's radius on screen, in pixels (100 off the surface)."""
+        from bpy_extras import view3d_utils
+        rv3d = context.region_data
+        if not _hover or _hover.get("kind") != self.kind or rv3d is None:
+            return 100.0
+        c = _hover["centre"]
+        right = rv3d.view_rotation @ Vector((1.0, 0.0, 0.0))
+        r = radius_of(settings(context), self.kind) * _hover["unit"]
+        a = view3d_utils.location_3d_to_region_2d(context.region, rv3d, c)
+        b = view3d_utils.location_3d_to_region_2d(context.region, rv3d, c + right * r)
+        if a is None or b is None:
+            return 100.0
+        return min(max((b - a).length, 5.0), 2000.0)
 
     def _status(self, context, text=None):
         if context.workspace is not None:
@@ -597,8 +641,28 @@ CLASSES = (VELOGROW_PG_tools, VELOGROW_OT_tool_hover, VELOGROW_OT_tool_apply,
            VELOGROW_OT_tool_resize)
 
 
+@persistent
+def _continue_branches(*_args):
+    """After undo, redo or opening a file: reloaded sessions continue their
+    branch nets (the program JSON of the object holds their state)."""
+    from .operators_shape import restore_branches
+    bridge.drop_stale_sessions()
+    for obj in bpy.data.objects:
+        if not bridge.is_growth(obj) or '"branches"' not in obj.get(bridge.PROGRAM_KEY, ""):
+            continue
+        try:
+            restore_branches(obj, bridge.session_for(obj), obj.get(bridge.PROGRAM_KEY, ""))
+        except Exception as exc:  # never break undo or loading
+            print(f"velogrow: could not continue the branch nets of {obj.name}: {exc}")
+
+
+_HANDLERS = ("undo_post", "redo_post", "load_post")
+
+
 def register_tools():
     global _draw_handle
+    for name in _HANDLERS:
+        getattr(bpy.app.handlers, name).append(_continue_branches)
     bpy.types.Scene.velogrow_tools = PointerProperty(type=VELOGROW_PG_tools)
     first = True
     for tool in TOOLS:
@@ -619,6 +683,10 @@ def register_tools():
 
 def unregister_tools():
     global _draw_handle
+    for name in _HANDLERS:
+        lst = getattr(bpy.app.handlers, name)
+        if _continue_branches in lst:
+            lst.remove(_continue_branches)
     if _draw_handle is not None:
         bpy.types.SpaceView3D.draw_handler_remove(_draw_handle, 'WINDOW')
         _draw_handle = None

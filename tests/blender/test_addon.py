@@ -343,6 +343,10 @@ def test_recipe_grows_live_and_resumes_after_reopening(clean_scene, addon, tmp_p
             break
     assert "recipe finished" in rep.message
     assert sess.surface.to_bytes() == expected
+    # Growing on after the recipe finished is free growth with its velocities.
+    steps = sess.surface.steps_done
+    assert bpy.ops.velogrow.grow() == {'FINISHED'}
+    assert sess.surface.steps_done == steps + obj.velogrow.steps_per_tick
 
 
 def test_a_broken_stored_state_is_reported(clean_scene, addon):
