@@ -2,7 +2,10 @@
 // at ~10k, ~100k and ~1M points, single thread and all cores, with the share
 // of each phase and the invariants' tolerated sets. Not a test: it prints.
 //
-//   ./dev bench            (or build/bench_step [--quick] [--direct])
+//   ./dev bench            (or build/bench_step [--quick] [--direct] [--sorted])
+//
+// --sorted Morton-sorts a --direct seed first, as growth does every time the
+// points appended since the last sort pass Params::reorder_fraction.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -13,6 +16,7 @@
 #include <glm/geometric.hpp>
 
 #include "velogrow/sim/parallel.hpp"
+#include "velogrow/sim/reorder.hpp"
 #include "velogrow/surface/check.hpp"
 #include "velogrow/surface/primitives.hpp"
 
@@ -29,11 +33,16 @@ void set_inflation(Surface &s) {
   }
 }
 
-Surface grow_to(int32_t target, const Params &p, bool direct) {
+Surface grow_to(int32_t target, const Params &p, bool direct, bool sorted) {
   // --direct: a seed sphere of the target size (seconds instead of minutes
-  // of growth; its points are in construction order, not Morton order).
-  if (direct)
-    return make_sphere(std::sqrt(static_cast<float>(target) / 26.0f), p);
+  // of growth; its points are in construction order, not Morton order,
+  // unless --sorted).
+  if (direct) {
+    Surface s = make_sphere(std::sqrt(static_cast<float>(target) / 26.0f), p);
+    if (sorted)
+      morton_reorder(s, p.effective_cell_size());
+    return s;
+  }
   Surface s = make_sphere(6.0f, p);
   while (s.num_points() < target) {
     set_inflation(s);
@@ -42,10 +51,10 @@ Surface grow_to(int32_t target, const Params &p, bool direct) {
   return s;
 }
 
-void measure_at(int32_t target, int threads, int steps, bool direct) {
+void measure_at(int32_t target, int threads, int steps, bool direct, bool sorted) {
   Params p;
   p.threads = threads;
-  Surface s = grow_to(target, p, direct);
+  Surface s = grow_to(target, p, direct, sorted);
   StepStats total;
   int64_t point_steps = 0;
   for (int k = 0; k < steps; ++k) {
@@ -71,16 +80,17 @@ void measure_at(int32_t target, int threads, int steps, bool direct) {
 } // namespace
 
 int main(int argc, char **argv) {
-  bool quick = false, direct = false;
+  bool quick = false, direct = false, sorted = false;
   for (int a = 1; a < argc; ++a) {
     quick |= std::strcmp(argv[a], "--quick") == 0;
     direct |= std::strcmp(argv[a], "--direct") == 0;
+    sorted |= std::strcmp(argv[a], "--sorted") == 0;
   }
   std::vector<int32_t> sizes = {10'000, 100'000};
   if (!quick)
     sizes.push_back(1'000'000);
   for (int32_t n : sizes)
     for (int threads : {1, 2})
-      measure_at(n, threads, n >= 1'000'000 ? 5 : 20, direct);
+      measure_at(n, threads, n >= 1'000'000 ? 5 : 20, direct, sorted);
   return 0;
 }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include <glm/common.hpp>
 #include <glm/geometric.hpp>
 
 #include "velogrow/sim/parallel.hpp"
@@ -12,41 +13,116 @@ int64_t controlled_move(Surface &s, std::span<const glm::vec3> disp, const glm::
                         const SpatialHash &grid, float reach, float floor, float max_move,
                         int workers, EvolutionScratch &scratch, std::vector<uint8_t> &held) {
   const float floor2 = floor * floor;
-  const float far2 = (reach + max_move) * (reach + max_move);
+  const float radius = reach + max_move;
+  const float far2 = radius * radius;
+  const float cull2 = far2 * 1.001f;
+  // Margins of the fast path's conservative tests.
+  constexpr float kMargin = 1.0001f;
+  const float far2m = far2 * kMargin;
+  const float reach2m = reach * reach * kMargin;
+  const float gather_r = reach + 2.0f * max_move;
+  const float gather2 = gather_r * gather_r * 1.001f;
+  // The gather reads the 3 x 3 x 3 cells around a cell: complete only when
+  // cells are wider than the gather radius (they are unless a cell size was
+  // set below it, or relaxation moved a point further than reach).
+  const bool fast = gather_r * 1.001f < grid.cell_size();
   const int32_t n = s.num_points();
-  const auto &P = s.positions();
-  const auto &N = s.normals();
-  std::vector<glm::vec3> next(static_cast<std::size_t>(n));
+  const glm::vec3 *Pp = s.positions().data();
+  const glm::vec3 *Np = s.normals().data();
+  auto &next = scratch.next;
+  next.resize(static_cast<std::size_t>(n));
   held.assign(static_cast<std::size_t>(n), 0);
   const float reach2 = reach * reach;
   const uint64_t gen = ++scratch.generation;
-  if (scratch.marks.size() < static_cast<std::size_t>(workers))
-    scratch.marks.resize(static_cast<std::size_t>(workers));
   if (scratch.marks2.size() < static_cast<std::size_t>(workers))
     scratch.marks2.resize(static_cast<std::size_t>(workers));
-  std::vector<int64_t> held_count(static_cast<std::size_t>(workers), 0);
+  if (scratch.gathers.size() < static_cast<std::size_t>(workers))
+    scratch.gathers.resize(static_cast<std::size_t>(workers));
+  if (scratch.held_lists.size() < static_cast<std::size_t>(workers))
+    scratch.held_lists.resize(static_cast<std::size_t>(workers));
+  for (auto &l : scratch.held_lists)
+    l.clear();
+  const auto entries = grid.entries();
 
+  // Points are visited cell by cell (the grid's order): the cells a query
+  // touches are then shared by the points of one cell and stay in cache.
+  // Each point's outcome depends only on the state at the start of the
+  // substep, so the order changes nothing.
   parallel_for(n, workers, [&](int64_t b, int64_t e, int w) {
-    auto &mark = scratch.marks[static_cast<std::size_t>(w)];
     auto &mark2 = scratch.marks2[static_cast<std::size_t>(w)];
-    if (mark.size() < static_cast<std::size_t>(n))
-      mark.resize(static_cast<std::size_t>(n), 0);
+    auto &held_list = scratch.held_lists[static_cast<std::size_t>(w)];
     if (mark2.size() < static_cast<std::size_t>(n))
       mark2.resize(static_cast<std::size_t>(n), 0);
-    for (int64_t ii = b; ii < e; ++ii) {
-      const auto i = static_cast<int32_t>(ii);
-      const glm::vec3 p = P[i];
-      const glm::vec3 d = disp[static_cast<std::size_t>(i)];
+    int32_t cur_cell = -1;
+    int64_t cx = 0, cy = 0, cz = 0;
+    int32_t around[27]; // cells around cur_cell
+    SpatialHash::AroundCache bricks;
+    auto &g = scratch.gathers[static_cast<std::size_t>(w)];
+    int m = 0; // gathered candidates of cur_cell
+    // Gathers, structure of arrays, every point that could come within
+    // reach of a point of cur_cell: those within reach + 2 max_move of the
+    // cell's points (a point moves at most max_move, and so does q from p).
+    auto gather = [&](EvolutionScratch::Gather &gb, int32_t *cells) {
+      const SpatialHash::Box &own = grid.cell_box(cur_cell);
+      int count = 0;
+      grid.around(cur_cell, bricks, cells);
+      for (int t = 0; t < 27; ++t) {
+        const int32_t c = cells[t];
+        if (c < 0)
+          continue;
+        const SpatialHash::Box &bx = grid.cell_box(c);
+        const glm::vec3 gap = glm::max(glm::max(bx.lo - own.hi, own.lo - bx.hi), glm::vec3(0.0f));
+        if (glm::dot(gap, gap) > gather2)
+          continue;
+        const int32_t k0 = grid.cell_begin(c), k1 = grid.cell_begin(c + 1);
+        gb.reserve(static_cast<std::size_t>(count + k1 - k0));
+        for (int32_t k = k0; k < k1; ++k, ++count) {
+          const SpatialHash::Entry &oe = entries[static_cast<std::size_t>(k)];
+          const auto u = static_cast<std::size_t>(count);
+          gb.x[u] = oe.p.x, gb.y[u] = oe.p.y, gb.z[u] = oe.p.z;
+          gb.x2[u] = oe.p.x + oe.d.x, gb.y2[u] = oe.p.y + oe.d.y, gb.z2[u] = oe.p.z + oe.d.z;
+          gb.entry[u] = k;
+        }
+      }
+      return count;
+    };
+    for (int64_t kk = b; kk < e; ++kk) {
+      const SpatialHash::Entry &me = entries[static_cast<std::size_t>(kk)];
+      const int32_t i = me.index;
+      const glm::vec3 p = me.p;
+      const glm::vec3 d = me.d;
+      // Points come in cell order, not index order: fetch ahead what the
+      // fold guard reads (the ring, then its corners) and the normal.
+      if (kk + 8 < e) {
+        const int32_t j = entries[static_cast<std::size_t>(kk + 8)].index;
+        __builtin_prefetch(s.ring(j).data());
+        __builtin_prefetch(Np + j);
+        __builtin_prefetch(next.data() + j, 1);
+      }
+      if (kk + 4 < e) {
+        const int32_t j = entries[static_cast<std::size_t>(kk + 4)].index;
+        for (int32_t x : s.ring(j)) {
+          __builtin_prefetch(Pp + x);
+          __builtin_prefetch(disp.data() + x);
+        }
+      }
       next[static_cast<std::size_t>(i)] = p;
       if (d.x == 0.0f && d.y == 0.0f && d.z == 0.0f)
         continue;
+      if (me.cell != cur_cell) {
+        cur_cell = me.cell;
+        const auto &cc = grid.cell_coords(cur_cell);
+        cx = cc[0], cy = cc[1], cz = cc[2];
+        if (fast)
+          m = gather(g, around);
+        else
+          grid.around(cur_cell, bricks, around);
+      }
       const auto r = s.ring(i);
       const int v = static_cast<int>(r.size());
       const int faces = s.is_boundary(i) ? v - 1 : v;
       const uint64_t stamp = (gen << 32) | static_cast<uint32_t>(i);
-      for (int32_t x : r)
-        mark[static_cast<std::size_t>(x)] = stamp;
-      const glm::vec3 ni = N[i];
+      const glm::vec3 ni = Np[i];
       bool ring2_marked = false; // the 2-ring is marked on first need
       auto mark_ring2 = [&] {
         if (ring2_marked)
@@ -58,69 +134,135 @@ int64_t controlled_move(Surface &s, std::span<const glm::vec3> disp, const glm::
             mark2[static_cast<std::size_t>(y)] = stamp;
       };
       int why = 0; // 1 fold, 2 reach, 3 linked floor
-      auto allowed = [&](const glm::vec3 &q) {
+      glm::vec3 q;
+      auto judge = [&](const SpatialHash::Entry &oe) __attribute__((always_inline)) {
+        const int32_t o = oe.index;
+        const glm::vec3 po = oe.p;
+        const glm::vec3 d1 = po - q;
+        const float now2 = glm::dot(d1, d1);
+        // Cheap reject: o moves at most max_move, so beyond reach + max_move
+        // it cannot come within reach.
+        if (now2 >= far2 || o == i)
+          return true;
+        const glm::vec3 dp = po - p;
+        const float old2 = glm::dot(dp, dp);
+        const glm::vec3 po2 = po + oe.d;
+        const glm::vec3 d2 = po2 - q;
+        const float next2 = glm::dot(d2, d2);
+        const float near2 = std::min(now2, next2);
+        if (near2 >= reach2 || near2 >= old2)
+          return true; // out of reach, or not approaching
+        bool local = std::find(r.begin(), r.end(), o) != r.end(); // 1-ring
+        if (!local && glm::dot(Np[o], ni) > 0.0f) {
+          // Within three edges and facing the same side: the same sheet.
+          // (Three short edges of a fine patch can span less than reach.)
+          mark_ring2();
+          local = mark2[static_cast<std::size_t>(o)] == stamp;
+          for (int32_t x : s.ring(o)) {
+            if (local)
+              break;
+            local = mark2[static_cast<std::size_t>(x)] == stamp;
+          }
+        }
+        if (!local) {
+          why = 2;
+          return false; // another part of the surface: stay out of reach
+        }
+        // Locally connected points move together; judge them where both
+        // are going, and let them come as close as `floor` (resampling
+        // fuses them below r_min). Judging them also where the other is
+        // now holds points needlessly while a surface inflates.
+        if (next2 >= floor2 || next2 >= old2)
+          return true;
+        why = 3;
+        return false;
+      };
+      auto allowed = [&](const glm::vec3 &dest) {
         // Fold guard: none of i's triangles may turn over, judged where its
         // corners are going (judging against the corners' old positions
         // holds points of thin triangles that simply move with their
         // neighbours).
         for (int k = 0; k < faces; ++k) {
-          const std::size_t ka = static_cast<std::size_t>(r[k]);
-          const std::size_t kc = static_cast<std::size_t>(r[(k + 1) % v]);
-          const glm::vec3 a = P[r[k]], c = P[r[(k + 1) % v]];
-          const glm::vec3 a2 = a + disp[ka], c2 = c + disp[kc];
-          if (glm::dot(glm::cross(a - p, c - p), glm::cross(a2 - q, c2 - q)) <= 0.0f) {
+          const int32_t ka = r[k], kc = r[k + 1 == v ? 0 : k + 1];
+          const glm::vec3 a = Pp[ka], c = Pp[kc];
+          const glm::vec3 a2 = a + disp[static_cast<std::size_t>(ka)],
+                          c2 = c + disp[static_cast<std::size_t>(kc)];
+          if (glm::dot(glm::cross(a - p, c - p), glm::cross(a2 - dest, c2 - dest)) <= 0.0f) {
             why = 1;
             return false;
           }
         }
-        return grid.for_each_near(q, reach + max_move, [&](int32_t o, const glm::vec3 &po) {
-          if (o == i)
+        q = dest;
+        // Fast path: flag, without branches, the gathered points that could
+        // hold i (the test of judge below with a margin for rounding); judge
+        // only those. Only when one of them holds i is the exact query run,
+        // which decides (and in its order, names the reason).
+        if (fast) {
+          const float qx = q.x, qy = q.y, qz = q.z, px = p.x, py = p.y, pz = p.z;
+          const float *__restrict gx = g.x.data(), *__restrict gy = g.y.data(),
+                                  *__restrict gz = g.z.data(), *__restrict gx2 = g.x2.data(),
+                                  *__restrict gy2 = g.y2.data(), *__restrict gz2 = g.z2.data();
+          int32_t *__restrict flag = g.flag.data();
+          int32_t any = 0;
+          const int count = m;
+          for (int k = 0; k < count; ++k) {
+            const float ax = gx[k] - qx, ay = gy[k] - qy, az = gz[k] - qz;
+            const float bx = gx2[k] - qx, by = gy2[k] - qy, bz = gz2[k] - qz;
+            const float cx0 = gx[k] - px, cy0 = gy[k] - py, cz0 = gz[k] - pz;
+            const float now2 = ax * ax + ay * ay + az * az;
+            const float next2 = bx * bx + by * by + bz * bz;
+            const float old2 = cx0 * cx0 + cy0 * cy0 + cz0 * cz0;
+            const float near2 = std::min(now2, next2);
+            const int32_t hit = static_cast<int32_t>(now2 < far2m) &
+                                static_cast<int32_t>(near2 < reach2m) &
+                                static_cast<int32_t>(near2 < old2 * kMargin);
+            flag[k] = hit;
+            any |= hit;
+          }
+          if (!any)
             return true;
-          const glm::vec3 d1 = po - q;
-          const float now2 = glm::dot(d1, d1);
-          // Cheap reject before touching o's other arrays: o moves at most
-          // max_move, so beyond reach + max_move it cannot come within reach.
-          if (now2 >= far2)
+          bool clear = true;
+          for (int k = 0; k < count && clear; ++k)
+            if (flag[k])
+              clear =
+                  judge(entries[static_cast<std::size_t>(g.entry[static_cast<std::size_t>(k)])]);
+          if (clear)
             return true;
-          const glm::vec3 dp = po - p;
-          const float old2 = glm::dot(dp, dp);
-          const glm::vec3 po2 = po + disp[static_cast<std::size_t>(o)];
-          const glm::vec3 d2 = po2 - q;
-          const float next2 = glm::dot(d2, d2);
-          const float near2 = std::min(now2, next2);
-          if (near2 >= reach2 || near2 >= old2)
-            return true; // out of reach, or not approaching
-          bool local = mark[static_cast<std::size_t>(o)] == stamp; // 1-ring
-          if (!local && glm::dot(N[o], ni) > 0.0f) {
-            // Within three edges and facing the same side: the same sheet.
-            // (Three short edges of a fine patch can span less than reach.)
-            mark_ring2();
-            local = mark2[static_cast<std::size_t>(o)] == stamp;
-            for (int32_t x : s.ring(o)) {
-              if (local)
-                break;
-              local = mark2[static_cast<std::size_t>(x)] == stamp;
+          why = 0;
+        }
+        // The cells of the query box, relative to p's cell; when they lie in
+        // the 3 x 3 x 3 block around it (the usual case: cells are wider
+        // than the query radius plus a move), the block's cells are looked
+        // up once per cell of points. Same cells, same order either way.
+        const int64_t x0 = grid.coord(q.x - radius) - cx, x1 = grid.coord(q.x + radius) - cx;
+        const int64_t y0 = grid.coord(q.y - radius) - cy, y1 = grid.coord(q.y + radius) - cy;
+        const int64_t z0 = grid.coord(q.z - radius) - cz, z1 = grid.coord(q.z + radius) - cz;
+        if (x0 < -1 || y0 < -1 || z0 < -1 || x1 > 1 || y1 > 1 || z1 > 1)
+          return grid.for_each_near(q, radius, judge);
+        for (int64_t x = x0; x <= x1; ++x)
+          for (int64_t y = y0; y <= y1; ++y)
+            for (int64_t z = z0; z <= z1; ++z) {
+              const int32_t c = around[(x + 1) * 9 + (y + 1) * 3 + (z + 1)];
+              if (c < 0)
+                continue;
+              // Skip a cell whose points all lie clearly beyond the query
+              // radius (judge would pass each of them; the margin covers
+              // rounding).
+              const SpatialHash::Box &bx = grid.cell_box(c);
+              const glm::vec3 gap = glm::max(glm::max(bx.lo - q, q - bx.hi), glm::vec3(0.0f));
+              if (glm::dot(gap, gap) > cull2)
+                continue;
+              for (int32_t k = grid.cell_begin(c), ke = grid.cell_begin(c + 1); k < ke; ++k)
+                if (!judge(entries[static_cast<std::size_t>(k)]))
+                  return false;
             }
-          }
-          if (!local) {
-            why = 2;
-            return false; // another part of the surface: stay out of reach
-          }
-          // Locally connected points move together; judge them where both
-          // are going, and let them come as close as `floor` (resampling
-          // fuses them below r_min). Judging them also where the other is
-          // now holds points needlessly while a surface inflates.
-          if (next2 >= floor2 || next2 >= old2)
-            return true;
-          why = 3;
-          return false;
-        });
+        return true;
       };
       // Relaxation is optional: if the full move is refused, try the
       // velocity alone before holding the point.
-      const glm::vec3 q = p + d;
-      bool ok = allowed(q);
-      glm::vec3 dest = q;
+      const glm::vec3 full = p + d;
+      bool ok = allowed(full);
+      glm::vec3 dest = full;
       if (!ok && vel_only) {
         const glm::vec3 dv = vel_only[static_cast<std::size_t>(i)];
         if (dv != d && (dv.x != 0.0f || dv.y != 0.0f || dv.z != 0.0f)) {
@@ -132,42 +274,60 @@ int64_t controlled_move(Surface &s, std::span<const glm::vec3> disp, const glm::
         next[static_cast<std::size_t>(i)] = dest;
       else {
         held[static_cast<std::size_t>(i)] = static_cast<uint8_t>(why);
-        ++held_count[static_cast<std::size_t>(w)];
+        held_list.push_back(i);
       }
     }
   });
   int64_t total = 0;
-  for (auto c : held_count)
-    total += c;
+  for (const auto &l : scratch.held_lists)
+    total += static_cast<int64_t>(l.size());
   // A point judged against where a linked neighbour was going must not end
   // within `floor` of it when that neighbour was held after all; hold such
-  // points too, in index order until nothing changes (deterministic).
-  for (int pass = 0; pass < 16 && total > 0; ++pass) {
-    bool changed = false;
-    for (int32_t i = 0; i < n; ++i) {
-      if (held[static_cast<std::size_t>(i)] || next[static_cast<std::size_t>(i)] == P[i])
+  // points too, until nothing changes. Holding is monotone (a point is held
+  // when a held neighbour is too close), so the result is the same in any
+  // order; only moving neighbours of newly held points are rechecked.
+  auto &cand = scratch.candidates;
+  auto &fresh = scratch.fresh;
+  cand.clear();
+  auto add_neighbours = [&](int32_t o) {
+    for (int32_t x : s.ring(o))
+      if (!held[static_cast<std::size_t>(x)] && next[static_cast<std::size_t>(x)] != Pp[x])
+        cand.push_back(x);
+  };
+  for (const auto &l : scratch.held_lists)
+    for (int32_t o : l)
+      add_neighbours(o);
+  while (!cand.empty()) {
+    std::sort(cand.begin(), cand.end());
+    cand.erase(std::unique(cand.begin(), cand.end()), cand.end());
+    fresh.clear();
+    for (int32_t i : cand) {
+      if (held[static_cast<std::size_t>(i)])
         continue;
       const glm::vec3 q = next[static_cast<std::size_t>(i)];
       for (int32_t o : s.ring(i)) {
         if (!held[static_cast<std::size_t>(o)])
           continue;
-        const glm::vec3 a = P[o] - q, b = P[o] - P[i];
+        const glm::vec3 a = Pp[o] - q, b = Pp[o] - Pp[i];
         const float now2 = glm::dot(a, a);
         if (now2 < floor2 && now2 < glm::dot(b, b)) {
           held[static_cast<std::size_t>(i)] = 4;
-          next[static_cast<std::size_t>(i)] = P[i];
+          next[static_cast<std::size_t>(i)] = Pp[i];
           ++total;
-          changed = true;
+          fresh.push_back(i);
           break;
         }
       }
     }
-    if (!changed)
-      break;
+    cand.clear();
+    for (int32_t o : fresh)
+      add_neighbours(o);
   }
   auto &Pm = s.positions();
-  for (int32_t i = 0; i < n; ++i)
-    Pm[i] = next[static_cast<std::size_t>(i)];
+  parallel_for(n, workers, [&](int64_t b, int64_t e, int) {
+    for (int64_t i = b; i < e; ++i)
+      Pm[static_cast<int32_t>(i)] = next[static_cast<std::size_t>(i)];
+  });
   return total;
 }
 

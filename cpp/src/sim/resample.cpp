@@ -7,6 +7,8 @@
 
 #include <glm/geometric.hpp>
 
+#include "velogrow/sim/parallel.hpp"
+
 namespace velogrow {
 
 namespace {
@@ -289,6 +291,27 @@ struct EdgeLen {
   int32_t i, j;
 };
 
+// Appends every edge (i < j) whose squared length passes keep(len2), scanning
+// the points in parallel; callers sort the result, so the order of the
+// workers' parts does not matter.
+template <class Keep> void collect_edges(const Surface &s, std::vector<EdgeLen> &out, Keep &&keep) {
+  const int workers = resolve_threads(s.params().threads);
+  const auto &P = s.positions();
+  std::vector<std::vector<EdgeLen>> parts(static_cast<std::size_t>(workers));
+  parallel_for(s.num_points(), workers, [&](int64_t b, int64_t e, int w) {
+    auto &part = parts[static_cast<std::size_t>(w)];
+    for (auto v = static_cast<int32_t>(b); v < static_cast<int32_t>(e); ++v)
+      for (int32_t u : s.ring(v))
+        if (v < u) {
+          const float l2 = length2(P[v] - P[u]);
+          if (keep(l2))
+            part.push_back({l2, v, u});
+        }
+  });
+  for (const auto &part : parts)
+    out.insert(out.end(), part.begin(), part.end());
+}
+
 void flip_around(Surface &s, std::vector<int32_t> &touched, StepStats &stats) {
   std::sort(touched.begin(), touched.end());
   touched.erase(std::unique(touched.begin(), touched.end()), touched.end());
@@ -365,8 +388,7 @@ void fuse_pass(Surface &s, float stretch, std::vector<int32_t> &touched, StepSta
       if (!s.is_dead(v))
         consider(v, true);
   } else {
-    for (int32_t v = 0; v < s.num_points(); ++v)
-      consider(v, false);
+    collect_edges(s, edges, [&](float l2) { return l2 < rmin2; });
   }
   std::sort(edges.begin(), edges.end(), [](const EdgeLen &x, const EdgeLen &y) {
     return std::tie(x.len2, x.i, x.j) < std::tie(y.len2, y.i, y.j);
@@ -443,8 +465,7 @@ void resample(Surface &s, StepStats &stats) {
       }
     };
     if (full) {
-      for (int32_t v = 0; v < s.num_points(); ++v)
-        consider(v);
+      collect_edges(s, edges, [&](float l2) { return l2 > rmax2; });
     } else {
       for (int32_t v : scan)
         consider(v);

@@ -2,6 +2,7 @@
 #include <chrono>
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include <glm/geometric.hpp>
 
@@ -31,23 +32,37 @@ namespace {
 // changed, or a hand-edited file) would make resampling spawn points without
 // bound. Estimate the points the split passes need before anything moves and
 // refuse a step that would exceed kMaxPoints, so the surface is left intact.
-void check_growth_fits(const Surface &s) {
+void check_growth_fits(const Surface &s, int workers) {
   const auto &P = s.positions();
   const double rmax = s.params().r_max;
   double needed = static_cast<double>(s.num_points());
   double longest = 0.0;
-  for (int32_t i = 0; i < s.num_points(); ++i)
-    for (int32_t j : s.ring(i))
-      if (i < j) {
-        const glm::vec3 e = P[i] - P[j];
-        const double l = std::sqrt(static_cast<double>(glm::dot(e, e)));
-        if (l > rmax) {
-          // Splitting an edge of length l to r_max refines its two triangles
-          // about (l / r_max)^2 times.
-          needed += (l / rmax) * (l / rmax);
-          longest = std::max(longest, l);
+  // Only edges near r_max or longer need the square root (the margin
+  // keeps the test exactly the one below). The workers list the long edges
+  // in index order; they are summed in that order, as one loop would.
+  const double pre2 = 0.999 * rmax * rmax;
+  std::vector<std::vector<double>> parts(static_cast<std::size_t>(workers));
+  parallel_for(s.num_points(), workers, [&](int64_t b, int64_t e, int w) {
+    auto &part = parts[static_cast<std::size_t>(w)];
+    for (auto i = static_cast<int32_t>(b); i < static_cast<int32_t>(e); ++i)
+      for (int32_t j : s.ring(i))
+        if (i < j) {
+          const glm::vec3 d = P[i] - P[j];
+          const float l2 = glm::dot(d, d);
+          if (!(static_cast<double>(l2) > pre2))
+            continue;
+          const double l = std::sqrt(static_cast<double>(l2));
+          if (l > rmax)
+            part.push_back(l);
         }
-      }
+  });
+  for (const auto &part : parts)
+    for (double l : part) {
+      // Splitting an edge of length l to r_max refines its two triangles
+      // about (l / r_max)^2 times.
+      needed += (l / rmax) * (l / rmax);
+      longest = std::max(longest, l);
+    }
   if (!(needed <= static_cast<double>(kMaxPoints)))
     throw InvalidInput(
         "the surface has an edge of length " + std::to_string(longest) + ", " +
@@ -80,7 +95,7 @@ void StepWorkspace::recompute_normals(Surface &s, int workers) {
       glm::vec3 acc(0.0f);
       const glm::vec3 p = P[i];
       for (int f = 0; f < faces; ++f)
-        acc += glm::cross(P[r[f]] - p, P[r[(f + 1) % v]] - p);
+        acc += glm::cross(P[r[f]] - p, P[r[f + 1 == v ? 0 : f + 1]] - p);
       const float l = glm::length(acc);
       if (l > 1e-20f)
         N[i] = acc / l;
@@ -98,17 +113,32 @@ StepStats StepWorkspace::advance(Surface &s) {
   const int32_t n0 = s.num_points();
 
   float max_speed2 = 0.0f;
-  const auto &V = s.velocities();
-  for (int32_t i = 0; i < n0; ++i) {
-    const float v2 = glm::dot(V[i], V[i]);
-    if (!std::isfinite(v2))
-      throw InvalidInput("point " + std::to_string(i) +
+  {
+    const auto &V = s.velocities();
+    std::vector<float> fastest(static_cast<std::size_t>(workers), 0.0f);
+    std::vector<int32_t> bad(static_cast<std::size_t>(workers), n0);
+    parallel_for(n0, workers, [&](int64_t b, int64_t e, int w) {
+      float m2 = 0.0f;
+      for (auto i = static_cast<int32_t>(b); i < static_cast<int32_t>(e); ++i) {
+        const float v2 = glm::dot(V[i], V[i]);
+        if (!std::isfinite(v2)) {
+          bad[static_cast<std::size_t>(w)] = i;
+          break;
+        }
+        m2 = std::max(m2, v2);
+      }
+      fastest[static_cast<std::size_t>(w)] = m2;
+    });
+    const int32_t first_bad = *std::min_element(bad.begin(), bad.end());
+    if (first_bad < n0)
+      throw InvalidInput("point " + std::to_string(first_bad) +
                          " has a non-finite velocity; set finite velocities before step()");
-    max_speed2 = std::max(max_speed2, v2);
+    for (float m2 : fastest)
+      max_speed2 = std::max(max_speed2, m2);
   }
   const double max_speed = std::sqrt(static_cast<double>(max_speed2));
   st.max_speed = max_speed;
-  check_growth_fits(s);
+  check_growth_fits(s, workers);
   const double max_move = prm.substep_fraction * prm.r_min;
   const double need = std::ceil(max_speed * prm.dt / max_move);
   if (need > kMaxSubsteps)
@@ -135,7 +165,7 @@ StepStats StepWorkspace::advance(Surface &s) {
     const float rmin2 = prm.r_min * prm.r_min;
     worker_max_.assign(static_cast<std::size_t>(workers), 0.0f);
     parallel_for(n, workers, [&](int64_t b, int64_t e, int w) {
-      float &wmax = worker_max_[static_cast<std::size_t>(w)];
+      float wmax = 0.0f; // a local: workers' slots share a cache line
       for (int64_t ii = b; ii < e; ++ii) {
         const auto i = static_cast<int32_t>(ii);
         glm::vec3 d = Vs[i] * h;
@@ -162,6 +192,7 @@ StepStats StepWorkspace::advance(Surface &s) {
         disp_[static_cast<std::size_t>(i)] = d;
         wmax = std::max(wmax, glm::dot(d, d));
       }
+      worker_max_[static_cast<std::size_t>(w)] = wmax;
     });
     float max_move_sub = 0.0f;
     for (float m2 : worker_max_)
@@ -170,8 +201,8 @@ StepStats StepWorkspace::advance(Surface &s) {
     // Measured at 120k points: 1.0x 126 ms, 1.5x 66 ms, 2.0x 73 ms of move
     // phase per step (probes vs candidates).
     const float query = reach + max_move_sub;
-    grid_.build({P.data(), static_cast<std::size_t>(n)},
-                prm.cell_size > 0.0f ? std::max(prm.cell_size, query) : 1.5f * query);
+    grid_.build({P.data(), static_cast<std::size_t>(n)}, disp_,
+                prm.cell_size > 0.0f ? std::max(prm.cell_size, query) : 1.5f * query, workers);
     st.held += controlled_move(s, disp_, vel_disp_.data(), grid_, reach, kLinkedFloor * prm.r_min,
                                max_move_sub, workers, scratch_, held_);
     for (uint8_t why : held_)

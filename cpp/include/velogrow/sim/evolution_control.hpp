@@ -24,6 +24,17 @@
 // Because every point is checked against where its neighbours are and where
 // they are going, two unrelated points never end closer than
 // reach - max_move, and an edge never shrinks below `floor` by motion.
+//
+// Evaluation (the rule itself is above): points are visited cell by cell.
+// For each cell, the points that could matter to any of its points (within
+// reach + 2 max_move of them) are gathered once into flat arrays; a
+// branch-free pass over them flags, with a small margin for rounding, those
+// that pass the distance and approach tests, and only the flagged ones are
+// judged. Only when one of them would hold the move is the exact grid query
+// run (same candidates in the same order as a plain query, so the same
+// reason is reported). The fix-up pass for held neighbours rechecks only
+// the moving neighbours of held points.
+#include <algorithm>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -35,19 +46,39 @@
 
 namespace velogrow {
 
-/// Per-worker scratch for controlled_move (stamp arrays), kept across calls.
+/// Scratch for controlled_move (per-worker stamp arrays and held lists,
+/// the destinations, the fix-up worklist), kept across calls.
 struct EvolutionScratch {
-  std::vector<std::vector<uint64_t>> marks, marks2;
+  /// Candidates around one cell, structure of arrays: position, position
+  /// after the move, entry in the grid; flag is per-query scratch.
+  struct Gather {
+    std::vector<float> x, y, z, x2, y2, z2;
+    std::vector<int32_t> entry, flag;
+    void reserve(std::size_t n) {
+      if (x.size() >= n)
+        return;
+      const std::size_t cap = std::max<std::size_t>(64, 2 * n);
+      for (auto *v : {&x, &y, &z, &x2, &y2, &z2})
+        v->resize(cap);
+      entry.resize(cap);
+      flag.resize(cap);
+    }
+  };
+  std::vector<Gather> gathers;
+  std::vector<std::vector<uint64_t>> marks2;
+  std::vector<std::vector<int32_t>> held_lists;
+  std::vector<glm::vec3> next;
+  std::vector<int32_t> candidates, fresh;
   uint64_t generation = 0;
 };
 
 /// Moves each point by disp[i] unless the rule above holds it; max_move
 /// bounds |disp[i]|. vel_only (may be null) is the displacement without
 /// relaxation, tried when the full one is refused. `grid` must
-/// hold the current positions. Writes held[i]: 0 moved, 1 fold guard, 2 out of
-/// reach of another part, 3 linked floor, 4 linked floor against a held
-/// neighbour. Returns the number
-/// of held points.
+/// hold the current positions and, in its entries, disp. Writes held[i]:
+/// 0 moved, 1 fold guard, 2 out of reach of another part, 3 linked floor,
+/// 4 linked floor against a held neighbour. Returns the number of held
+/// points.
 int64_t controlled_move(Surface &s, std::span<const glm::vec3> disp, const glm::vec3 *vel_only,
                         const SpatialHash &grid, float reach, float floor, float max_move,
                         int workers, EvolutionScratch &scratch, std::vector<uint8_t> &held);

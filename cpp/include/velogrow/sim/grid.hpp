@@ -1,10 +1,19 @@
 #pragma once
 // Sparse spatial hash of points (replaces the thesis' fixed grid, whose size
-// bounded the surface): integer cells hashed into a flat open-addressing
-// table, rebuilt from positions in O(N). Unbounded in space.
+// bounded the surface): integer cells, grouped in bricks of 4 x 4 x 4 cells
+// that are hashed into a flat open-addressing table, rebuilt from positions
+// in O(N). Unbounded in space.
+//
+// A brick holds its 64 cells densely, so the cells around a cell are found
+// with a few brick look-ups. The points are stored grouped by cell, cells
+// numbered brick by brick, each entry packing position, displacement and
+// index (32 bytes), so a query streams memory instead of gathering from the
+// point arrays.
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include <glm/vec3.hpp>
@@ -13,24 +22,60 @@ namespace velogrow {
 
 class SpatialHash {
 public:
-  /// Rebuilds the hash for these positions with cells of side `cell`.
-  void build(std::span<const glm::vec3> positions, float cell);
+  struct Entry {
+    glm::vec3 p;   ///< position
+    int32_t index; ///< point index
+    glm::vec3 d;   ///< displacement this substep (zero when built without)
+    int32_t cell;  ///< cell number
+  };
+  /// Bounds of the points of one cell.
+  struct Box {
+    glm::vec3 lo, hi;
+  };
+  /// Bricks around the last cell passed to around(); reuse it for the next
+  /// cells (consecutive cells mostly share their brick).
+  struct AroundCache {
+    int64_t bx = 0, by = 0, bz = 0;
+    bool valid = false;
+    int32_t bricks[27];
+  };
+
+  /// Rebuilds the hash for these positions with cells of side `cell`. `disp`
+  /// is empty or one displacement per point, copied into the entries.
+  /// `workers` threads share the work; the result does not depend on them.
+  void build(std::span<const glm::vec3> positions, std::span<const glm::vec3> disp, float cell,
+             int workers = 1);
+  void build(std::span<const glm::vec3> positions, float cell) { build(positions, {}, cell); }
 
   float cell_size() const { return cell_; }
-  /// Calls fn(index, position) for every point in the cells overlapping the
-  /// axis-aligned box [center - r, center + r] (a superset of the ball),
-  /// until fn returns false. Returns false if stopped early.
+  /// Entries grouped by cell; cell c holds [cell_begin(c), cell_begin(c + 1)).
+  std::span<const Entry> entries() const { return entries_; }
+  int32_t num_cells() const { return static_cast<int32_t>(coords_.size()); }
+  int32_t cell_begin(int32_t c) const { return start_[static_cast<std::size_t>(c)]; }
+  const std::array<int64_t, 3> &cell_coords(int32_t c) const {
+    return coords_[static_cast<std::size_t>(c)];
+  }
+  const Box &cell_box(int32_t c) const { return boxes_[static_cast<std::size_t>(c)]; }
+  int64_t coord(float v) const { return static_cast<int64_t>(std::floor(v * inv_cell_)); }
+
+  /// The cell with these coordinates, or -1.
+  int32_t find_cell(int64_t x, int64_t y, int64_t z) const {
+    const int32_t b = find_brick(x >> 2, y >> 2, z >> 2);
+    return b < 0 ? -1 : brick_cells_[static_cast<std::size_t>(b) * 64 + local(x, y, z)];
+  }
+  /// The 27 cells around cell c (or -1), x, y, z from -1 to 1 with z fastest.
+  void around(int32_t c, AroundCache &cache, int32_t *out) const;
+
+  /// Calls fn(entry) for every point in the cells overlapping the
+  /// axis-aligned box [center - r, center + r] (a superset of the ball), cells
+  /// in x, y, z order and points of a cell in index order, until fn returns
+  /// false. Returns false if stopped early.
   template <class Fn> bool for_each_near(const glm::vec3 &center, float r, Fn &&fn) const;
 
   /// Largest number of points in one cell (reported by benchmarks).
   int max_occupancy() const { return max_occ_; }
 
 private:
-  struct Slot {
-    uint64_t key;
-    int32_t start;
-    int32_t count;
-  };
   static constexpr uint64_t kEmpty = ~uint64_t{0};
   static uint64_t pack(int64_t x, int64_t y, int64_t z) {
     constexpr int64_t off = int64_t{1} << 20;
@@ -44,42 +89,58 @@ private:
     k ^= k >> 33;
     return k;
   }
-  const Slot *find(uint64_t key) const {
+  static std::size_t local(int64_t x, int64_t y, int64_t z) {
+    return static_cast<std::size_t>((x & 3) << 4 | (y & 3) << 2 | (z & 3));
+  }
+  int32_t find_brick(int64_t bx, int64_t by, int64_t bz) const {
+    if (keys_.empty())
+      return -1;
+    const uint64_t key = pack(bx, by, bz);
     uint64_t h = hash(key) & mask_;
     while (true) {
-      const Slot &s = slots_[h];
-      if (s.key == key)
-        return &s;
-      if (s.key == kEmpty)
-        return nullptr;
+      const uint64_t k = keys_[h];
+      if (k == key)
+        return bricks_[h];
+      if (k == kEmpty)
+        return -1;
       h = (h + 1) & mask_;
     }
   }
+  void rehash(std::size_t cap);
 
   float cell_ = 1.0f;
   float inv_cell_ = 1.0f;
   uint64_t mask_ = 0;
   int max_occ_ = 0;
-  std::vector<Slot> slots_;
-  std::vector<int32_t> slot_of_;
-  std::vector<int32_t> index_;      // point indices grouped by cell
-  std::vector<glm::vec3> cell_pos_; // their positions, same order
+  std::vector<uint64_t> keys_;  // open addressing: brick keys ...
+  std::vector<int32_t> bricks_; // ... and their brick numbers
+  std::vector<std::array<int64_t, 3>> brick_coords_;
+  std::vector<int32_t> brick_cells_;                // 64 per brick: cell number or -1
+  std::vector<std::pair<uint64_t, int32_t>> order_; // bricks by Morton code
+  std::vector<std::array<int64_t, 3>> coords_;
+  std::vector<int32_t> start_;   // num_cells + 1 offsets into entries_
+  std::vector<int32_t> slot_of_; // per point: brick * 64 + local
+  std::vector<int32_t> fill_;
+  std::vector<int32_t> worker_fill_; // per worker and cell, pass 3
+  std::vector<Entry> entries_;
+  std::vector<Box> boxes_;
 };
 
 template <class Fn> bool SpatialHash::for_each_near(const glm::vec3 &c, float r, Fn &&fn) const {
-  if (slots_.empty())
+  if (entries_.empty())
     return true;
-  const auto lo = [&](float v) { return static_cast<int64_t>(std::floor((v - r) * inv_cell_)); };
-  const auto hi = [&](float v) { return static_cast<int64_t>(std::floor((v + r) * inv_cell_)); };
-  const int64_t x0 = lo(c.x), x1 = hi(c.x), y0 = lo(c.y), y1 = hi(c.y), z0 = lo(c.z), z1 = hi(c.z);
+  const int64_t x0 = coord(c.x - r), x1 = coord(c.x + r), y0 = coord(c.y - r), y1 = coord(c.y + r),
+                z0 = coord(c.z - r), z1 = coord(c.z + r);
   for (int64_t x = x0; x <= x1; ++x)
     for (int64_t y = y0; y <= y1; ++y)
       for (int64_t z = z0; z <= z1; ++z) {
-        const Slot *s = find(pack(x, y, z));
-        if (!s)
+        const int32_t cell = find_cell(x, y, z);
+        if (cell < 0)
           continue;
-        for (int32_t k = s->start, e = s->start + s->count; k < e; ++k)
-          if (!fn(index_[static_cast<std::size_t>(k)], cell_pos_[static_cast<std::size_t>(k)]))
+        for (int32_t k = start_[static_cast<std::size_t>(cell)],
+                     e = start_[static_cast<std::size_t>(cell) + 1];
+             k < e; ++k)
+          if (!fn(entries_[static_cast<std::size_t>(k)]))
             return false;
       }
   return true;
