@@ -303,16 +303,19 @@ def test_the_thorn_tool_clicked_with_the_mouse_in_a_window(tmp_path):
     import shutil
     import subprocess
     import sys
-    if shutil.which("xdotool") is None or shutil.which("import") is None:
-        pytest.skip("needs xdotool and ImageMagick")
+    for tool in ("xdotool", "import", "xvfb-run"):
+        assert shutil.which(tool), f"{tool} is missing: ./dev setup installs it"
     here = os.path.dirname(os.path.abspath(__file__))
     shots = os.environ.get("VELOGROW_TOOL_SHOTS") or str(tmp_path)
     out = tmp_path / "click.json"
     env = dict(os.environ, VELOGROW_SHOTS=shots, VELOGROW_CLICK_RESULT=str(out))
     blender = sys.executable if "blender" in os.path.basename(sys.executable) else "blender"
-    proc = subprocess.run([blender, "--factory-startup", "--window-geometry", "0", "0", "1600",
+    # Its own X server: on the test run's display the parent Blender's window
+    # may lie on top and take the xdotool events.
+    proc = subprocess.run(["xvfb-run", "-a", "-s", "-screen 0 1600x1000x24", blender,
+                           "--factory-startup", "--window-geometry", "0", "0", "1600",
                            "1000", "--python", os.path.join(here, "xvfb_click.py")],
-                          env=env, capture_output=True, text=True, timeout=300)
+                          env=env, capture_output=True, text=True, timeout=400)
     assert out.exists(), proc.stdout[-3000:] + proc.stderr[-3000:]
     r = json.loads(out.read_text())
     assert r["ok"], r.get("error") or r["log"][-10:]

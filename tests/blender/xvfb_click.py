@@ -497,4 +497,10 @@ if os.environ.get("VELOGROW_DEBUG_DRAW"):
               addon.tools._tool_kind(c), h.get("kind"), flush=True)
     bpy.types.SpaceView3D.draw_handler_add(_dbg, (), 'WINDOW', 'POST_VIEW')
 run_steps()
-bpy.app.timers.register(lambda: finish(2), first_interval=150.0)  # never hang
+def _give_up():
+    result["error"] = "gave up after 280 s (a slow machine?); last steps: " + " | ".join(
+        result["log"][-5:])
+    finish(2)
+
+
+bpy.app.timers.register(_give_up, first_interval=280.0)  # never hang
