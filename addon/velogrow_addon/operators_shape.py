@@ -357,23 +357,7 @@ class BranchGrowth:
                                                     dtype=np.float32)
 
     def advance(self, n, budget_s, stop, max_points=None):
-        import time
-        t0 = time.perf_counter()
-        done = 0
-        while done < n and not stop.is_set():
-            # As FreeGrowth: a step past the point budget is undone.
-            backup = None
-            if max_points and 2 * self.surface.num_points > max_points:
-                backup = self.surface.copy()
-            self._one_step(self.surface)
-            if backup is not None and self.surface.num_points > max_points:
-                self.surface = backup
-                self.inner.over_budget = True
-                break
-            done += 1
-            if budget_s is not None and time.perf_counter() - t0 > budget_s:
-                break
-        return done
+        return self.inner.advance(n, budget_s, stop, max_points, step=self._one_step)
 
     def describe(self):
         """The inner program's description plus every branch's state, from

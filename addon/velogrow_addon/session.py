@@ -36,7 +36,8 @@ class FreeGrowth:
     def __init__(self, surface):
         self.surface = surface
 
-    def advance(self, n, budget_s, stop, max_points=None):
+    def advance(self, n, budget_s, stop, max_points=None, step=None):
+        """Up to n steps (``step(surface)`` does one; default Surface.step)."""
         t0 = time.perf_counter()
         done = 0
         while done < n and not stop.is_set():
@@ -45,7 +46,10 @@ class FreeGrowth:
             backup = None
             if max_points and 2 * self.surface.num_points > max_points:
                 backup = self.surface.copy()
-            self.surface.step()
+            if step is None:
+                self.surface.step()
+            else:
+                step(self.surface)
             if backup is not None and self.surface.num_points > max_points:
                 self.surface = backup
                 self.over_budget = True

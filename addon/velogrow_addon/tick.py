@@ -59,6 +59,16 @@ def _stop_reason(obj, sess):
     return ""
 
 
+def _stream(obj, sess, report):
+    """Streams the batch into the object; times it and notes the growth."""
+    t0 = time.perf_counter()
+    before = getattr(sess, "last_points", 0)
+    report.points = bridge.stream(obj, sess)
+    if before:
+        sess.batch_growth = report.points / before
+    report.transfer_s = time.perf_counter() - t0
+
+
 def tick(obj, wait=False):
     """Advances the growth object one batch; returns a TickReport.
 
@@ -74,12 +84,7 @@ def tick(obj, wait=False):
     result = sess.wait() if wait else sess.collect()
     if result is not None:
         report.steps, report.sim_s = result
-        t0 = time.perf_counter()
-        before = getattr(sess, "last_points", 0)
-        report.points = bridge.stream(obj, sess)
-        if before:
-            sess.batch_growth = report.points / before
-        report.transfer_s = time.perf_counter() - t0
+        _stream(obj, sess, report)
         r = _runs.get(props.uid)
         if r:
             r[1] += report.steps
@@ -90,12 +95,7 @@ def tick(obj, wait=False):
     sess.start(props.steps_per_tick, props.tick_budget_ms / 1000.0, props.max_points)
     if wait:
         report.steps, report.sim_s = sess.wait()
-        t0 = time.perf_counter()
-        before = getattr(sess, "last_points", 0)
-        report.points = bridge.stream(obj, sess)
-        if before:
-            sess.batch_growth = report.points / before
-        report.transfer_s = time.perf_counter() - t0
+        _stream(obj, sess, report)
     elif result is None:
         report.state = 'STEPPING'
     return report

@@ -27,6 +27,7 @@ for var, sub in (("BLENDER_USER_SCRIPTS", "scripts"), ("BLENDER_USER_CONFIG", "c
 sys.path[:] = [p for p in sys.path if os.path.abspath(p) != os.path.join(ROOT, "python")]
 
 import bpy  # noqa: E402
+import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
 
@@ -88,3 +89,11 @@ def growth(addon, seed="SPHERE", size=2.0, spacing=0.0):
     assert bpy.ops.velogrow.new_growth(seed=seed, size=size, spacing=spacing) == {'FINISHED'}
     obj = bpy.context.active_object
     return obj, addon.bridge.session_for(obj)
+
+
+def world_positions(obj):
+    """(N, 3) world-space positions of the streamed points."""
+    p = np.empty(len(obj.data.vertices) * 3, dtype=np.float32)
+    obj.data.vertices.foreach_get("co", p)
+    m = np.array(obj.matrix_world)
+    return p.reshape(-1, 3) @ m[:3, :3].T + m[:3, 3]

@@ -8,14 +8,7 @@ import numpy as np
 import pytest
 from mathutils import Vector
 
-from conftest import ROOT, growth, project_version
-
-
-def world_positions(obj):
-    p = np.empty(len(obj.data.vertices) * 3, dtype=np.float32)
-    obj.data.vertices.foreach_get("co", p)
-    m = np.array(obj.matrix_world)
-    return p.reshape(-1, 3) @ m[:3, :3].T + m[:3, 3]
+from conftest import ROOT, growth, project_version, world_positions
 
 
 def assert_streamed(addon, obj):

@@ -10,16 +10,9 @@ import numpy as np
 import pytest
 from mathutils import Vector
 
-from conftest import growth
+from conftest import growth, world_positions
 
 KINDS = ('THORN', 'CRATER', 'GAUSSIAN', 'CRACK', 'BRANCH')
-
-
-def world_positions(obj):
-    p = np.empty(len(obj.data.vertices) * 3, dtype=np.float32)
-    obj.data.vertices.foreach_get("co", p)
-    m = np.array(obj.matrix_world)
-    return p.reshape(-1, 3) @ m[:3, :3].T + m[:3, 3]
 
 
 def angle_to(w, direction):
