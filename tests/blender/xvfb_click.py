@@ -221,6 +221,11 @@ def s_hover_first():
 def s_hover_shot():
     h = addon.tools._hover
     if not h:
+        # A motion event can be lost before the tool's hover handler runs:
+        # nudge the mouse a pixel and back until the hover picks the point.
+        result["hover_nudges"] = result.get("hover_nudges", 0) + 1
+        xdo("mousemove_relative", "--", 1, 0)
+        xdo("mousemove_relative", "--", -1, 0)
         return 0.3
     if not drawn_since(h):
         return 0.2
@@ -432,9 +437,23 @@ def _count_draws():
     DRAWS["all"] = DRAWS.get("all", 0) + 1
 
 
+_WAITING = {}
+
+
 def drawn_since(h):
     """True once the viewport drew twice with this hover state (or, for the
-    empty MARK, twice since the mark was cleared)."""
+    empty MARK, twice since the mark was cleared) -- or after 8 s of waiting:
+    a window that stops redrawing (seen now and then under Xvfb) must not hang
+    the test; the screenshot may then miss the latest state."""
+    key = "mark" if h is MARK else id(h.get("centre"))
+    first = _WAITING.setdefault(key, time.perf_counter())
+    if time.perf_counter() - first > 8.0:
+        result.setdefault("draw_waits_timed_out", []).append(str(key))
+        return True
+    return _drawn_since(h)
+
+
+def _drawn_since(h):
     if h is MARK:
         if "at" not in MARK:
             MARK["at"] = DRAWS.get("all", 0)

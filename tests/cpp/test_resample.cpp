@@ -164,3 +164,58 @@ TEST(Resample, ParamsAcceptExactRatioOfOneAndAHalf) {
   p.r_max = 0.85f;
   EXPECT_THROW(p.validate(), InvalidInput);
 }
+
+TEST(Resample, ThinNeckIsCappedWhenTheLinkConditionRefusesItsFuse) {
+  // A closed tube of 3-point rings: a wide body, then a neck whose edge
+  // 0-1 (0.2) is below 0.5 r_min, then a thin tip. Point 2 of the neck is
+  // linked to both ends of that edge without a triangle on it, so the link
+  // condition refuses its fuse; the tip beyond the neck is removed, the
+  // neck capped, and the edge fused.
+  const float kPi = 3.14159265f;
+  struct Ring {
+    float z, radius, angle[3];
+  };
+  const Ring rings[] = {{0.0f, 0.55f, {0, 2 * kPi / 3, 4 * kPi / 3}},
+                        {0.6f, 0.55f, {0, 2 * kPi / 3, 4 * kPi / 3}},
+                        {1.2f, 0.2f, {0, kPi / 3, 10 * kPi / 9}}, // the neck
+                        {1.7f, 0.2f, {0, 2 * kPi / 3, 4 * kPi / 3}}};
+  std::vector<glm::vec3> v;
+  for (const Ring &r : rings)
+    for (float a : r.angle)
+      v.push_back({r.radius * std::cos(a), r.radius * std::sin(a), r.z});
+  v.push_back({0, 0, -0.6f}); // 12: bottom apex
+  v.push_back({0, 0, 2.2f});  // 13: tip apex
+  std::vector<std::array<int32_t, 3>> f;
+  for (int32_t r = 0; r < 3; ++r)
+    for (int32_t k = 0; k < 3; ++k) {
+      const int32_t a = 3 * r + k, b = 3 * r + (k + 1) % 3;
+      f.push_back({a, b, b + 3});
+      f.push_back({a, b + 3, a + 3});
+    }
+  for (int32_t k = 0; k < 3; ++k) {
+    f.push_back({12, (k + 1) % 3, k});
+    f.push_back({13, 9 + k, 9 + (k + 1) % 3});
+  }
+  Surface s = Surface::from_triangles(v, f, Params{});
+  const int32_t n0 = s.num_points();
+  ASSERT_EQ(n0, 14);
+  const int32_t neck0 = 6, neck1 = 7;
+  ASSERT_TRUE(s.has_edge(neck0, neck1));
+  ASSERT_LT(glm::length(s.positions()[neck0] - s.positions()[neck1]), 0.5f * s.params().r_min);
+  ASSERT_EQ(collapse_edge(s, neck0, neck1), CollapseVeto::Link);
+  StepStats st;
+  resample(s, st);
+  EXPECT_LT(s.num_points(), n0);
+  const CheckReport rep = measure(s);
+  EXPECT_GE(rep.min_edge, 0.5 * s.params().r_min);
+  EXPECT_EQ(rep.components, 1);
+  EXPECT_EQ(s.num_points() - s.num_edges() + static_cast<int64_t>(s.triangle_list().size()), 2);
+  for (int32_t i = 0; i < s.num_points(); ++i)
+    EXPECT_GE(s.valence(i), 3);
+  // Still an oriented 2-manifold, and nothing above the neck is left.
+  const auto tris = s.triangle_list();
+  std::vector<glm::vec3> pts(s.positions().begin(), s.positions().end());
+  EXPECT_NO_THROW(Surface::from_triangles(pts, tris, Params{}));
+  for (const auto &p : s.positions())
+    EXPECT_LT(p.z, 1.25f);
+}

@@ -265,7 +265,6 @@ def test_large_velocities_open_disc():
     np.testing.assert_allclose(s.positions[:, 2], 0.0, atol=1e-4)
 
 
-@pytest.mark.xfail(strict=True, raises=vg.InvariantError, reason="KNOWN DEFECT (issue 2, open): white-noise velocity fields (independent random direction per point, ~0.3 r_min per step) crumple the surface and leave edges below 0.5 r_min whose fuse the guards refuse; strict so it fails once fixed")
 @settings(
     max_examples=25,
     deadline=None,
@@ -295,3 +294,36 @@ def test_random_velocity_fields_keep_invariants(seed, scale, normal_bias, steps)
     assert np.all(e[:, 0] < e[:, 1])
     assert num_components(s.num_points, e) == 1
     assert s.num_points - len(e) + len(s.triangles) == 2  # still a sphere topologically
+
+
+def thorned_tomato(threads):
+    """Tomato seed 3, erased, with four thorns on its upper half: their tips
+    thin into necks below 0.5 r_min that the link condition refuses to fuse."""
+    s = vg.recipes.build("tomato", seed=3)
+    p = s.params
+    p.threads = threads
+    s.params = p
+    vg.ops.erase(s)
+    P = s.positions.copy()
+    c = P.mean(axis=0)
+    u = (P - c) / np.linalg.norm(P - c, axis=1)[:, None]
+    centers = [int(np.argmax(P[:, 2]))]
+    for k in range(3):
+        az, el = 2 * np.pi * k / 3, np.pi / 3
+        d = np.array([np.cos(el) * np.cos(az), np.cos(el) * np.sin(az), np.sin(el)])
+        centers.append(int(np.argmin(np.linalg.norm(u - d, axis=1))))
+    for ci in centers:
+        vg.ops.thorn(s, ci, radius=4.0)
+    return s
+
+
+def test_thin_thorn_necks_are_capped_and_keep_invariants():
+    a, b = thorned_tomato(1), thorned_tomato(2)
+    for _ in range(110):  # without the cap, check() failed from t = 24.8 (step 98)
+        a.step(1)
+        b.step(1)
+        rep = a.check()
+        assert rep.ok and rep.components == 1 and rep.min_edge >= 0.5 * a.params.r_min
+    assert a.num_points - len(a.edges) + len(a.triangles) == 2
+    assert np.array_equal(bits(a.positions), bits(b.positions))
+    assert np.array_equal(a.edges, b.edges)

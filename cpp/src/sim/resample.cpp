@@ -16,6 +16,9 @@ namespace {
 // How far past r_max a fuse may stretch an edge (the spawn pass that follows
 // splits it). 1.5 keeps the halves of a split (0.75 r_max) clear of r_min.
 constexpr float kFuseStretch = 1.5f;
+// Rounds of a fuse pass: the first over all short edges, the others over
+// edges below 0.5 r_min that the round before left.
+constexpr int kFuseRounds = 4;
 
 inline int min_valence(const Surface &s, int32_t v) {
   return s.is_boundary(v) ? 2 : 3;
@@ -218,7 +221,8 @@ CollapseVeto collapse_edge(Surface &s, int32_t i, int32_t j, float stretch) {
     if (len != np + (new_boundary ? 1 : 0))
       return CollapseVeto::Link;
   }
-  if (len < (new_boundary ? 2 : 4))
+  // Valence 3 inside is the invariant's floor (a capped neck fuses to one).
+  if (len < (new_boundary ? 2 : 3))
     return CollapseVeto::Valence;
 
   // Commit.
@@ -368,6 +372,127 @@ void centre_spawned_point(Surface &s, int32_t m) {
   P[m] = q;
 }
 
+// Caps a neck too thin for the sampling. For an edge (i, j) shorter than
+// 0.5 r_min, a common neighbour x not opposite the edge closes a 3-cycle that
+// bounds no triangle, so the link condition refuses the fuse for good. When
+// one side of that cycle is a small disc (a tip of at most kMaxTip points),
+// its points are removed and the cycle becomes a triangle; the fuse can then
+// go on. Returns true if the neck was capped.
+bool cap_thin_neck(Surface &s, int32_t i, int32_t j, std::vector<int32_t> &touched,
+                   StepStats &stats) {
+  constexpr int kMaxTip = 48;
+  const auto &P = s.positions();
+  const float rmin2 = s.params().r_min * s.params().r_min;
+  if (s.is_boundary(i) || s.is_boundary(j) || length2(P[i] - P[j]) >= 0.25f * rmin2)
+    return false;
+  const int32_t a = s.left_of(i, j), b = s.right_of(i, j);
+  int32_t x = -1;
+  for (int32_t y : s.ring(j))
+    if (y != i && y != a && y != b && s.has_edge(i, y) && !s.is_boundary(y)) {
+      x = y;
+      break;
+    }
+  if (x < 0)
+    return false;
+  // The two sides: from i's ring, the points between j and x, and between
+  // x and j. Each side is cut off by (p, q, r) = (i, j, x) or (i, x, j),
+  // and becomes triangle (p, q, r).
+  struct Side {
+    int32_t p, q, r;
+    std::vector<int32_t> pts;
+  };
+  auto grow = [&](int32_t p, int32_t q, int32_t r, Side &side) {
+    side = {p, q, r, {}};
+    const auto rp = s.ring(p);
+    const int n = static_cast<int>(rp.size());
+    const int k = s.find_in_ring(p, q);
+    const int32_t seed = rp[(k + 1) % n];
+    if (seed == r)
+      return false;
+    std::vector<int32_t> &pts = side.pts;
+    pts.push_back(seed);
+    for (std::size_t h = 0; h < pts.size(); ++h) {
+      if (s.is_boundary(pts[h]))
+        return false;
+      for (int32_t w : s.ring(pts[h]))
+        if (w != i && w != j && w != x && std::find(pts.begin(), pts.end(), w) == pts.end()) {
+          if (static_cast<int>(pts.size()) >= kMaxTip)
+            return false;
+          pts.push_back(w);
+        }
+    }
+    return true;
+  };
+  Side sides[2];
+  const bool ok0 = grow(i, j, x, sides[0]), ok1 = grow(i, x, j, sides[1]);
+  if (!ok0 && !ok1)
+    return false;
+  Side &side = ok0 && (!ok1 || sides[0].pts.size() <= sides[1].pts.size()) ? sides[0] : sides[1];
+  auto in_side = [&](int32_t v) {
+    return std::find(side.pts.begin(), side.pts.end(), v) != side.pts.end();
+  };
+  // The other side must keep a point (the cycle separates), and the cut-off
+  // side with its cap must be a sphere (V - E + F = 2): a disc, no handle.
+  for (const Side &o : sides)
+    if (&o != &side && !o.pts.empty() && in_side(o.pts[0]))
+      return false;
+  int64_t V = static_cast<int64_t>(side.pts.size()) + 3, E = 3, F = 1;
+  for (int32_t v : side.pts) {
+    const auto r = s.ring(v);
+    const int n = static_cast<int>(r.size());
+    for (int k = 0; k < n; ++k) {
+      const int32_t w = r[k], u = r[(k + 1) % n];
+      if (!in_side(w) || v < w)
+        ++E;
+      // Count each face once, from its smallest corner in the side.
+      const bool first = (!in_side(w) || v < w) && (!in_side(u) || v < u);
+      if (first)
+        ++F;
+    }
+  }
+  if (V - E + F != 2)
+    return false;
+  // The removed disc and its cap span the same vector area (it depends on
+  // the boundary alone), so the cap turns nothing over; it must not be
+  // degenerate.
+  if (!(length2(tri_normal(P[side.p], P[side.q], P[side.r])) > 1e-12f))
+    return false;
+  // In each cycle point's ring the side's points must form one run, right
+  // after the cycle's previous point: p: q [side] r, q: r [side] p, r: p
+  // [side] q.
+  const int32_t cyc[3] = {side.p, side.q, side.r};
+  for (int c = 0; c < 3; ++c) {
+    const int32_t v = cyc[c], from = cyc[(c + 1) % 3], to = cyc[(c + 2) % 3];
+    const auto r = s.ring(v);
+    const int n = static_cast<int>(r.size());
+    const int k0 = s.find_in_ring(v, from);
+    int run = 0, k = (k0 + 1) % n;
+    while (r[k] != to && in_side(r[k]))
+      ++run, k = (k + 1) % n;
+    int total = 0;
+    for (int32_t w : r)
+      total += in_side(w) ? 1 : 0;
+    if (r[k] != to || run != total || run == 0 || n - run < 3)
+      return false;
+  }
+  for (int c = 0; c < 3; ++c) {
+    const int32_t v = cyc[c];
+    int32_t *r = s.ring_data(v);
+    int n = s.valence(v), m = 0;
+    for (int k = 0; k < n; ++k)
+      if (!in_side(r[k]))
+        r[m++] = r[k];
+    s.set_valence(v, m);
+    touched.push_back(v);
+  }
+  for (int32_t v : side.pts) {
+    s.set_valence(v, 0);
+    s.kill(v);
+  }
+  stats.fused += static_cast<int64_t>(side.pts.size());
+  return true;
+}
+
 // Fuses short edges, shortest first: all of them, or (when `around` is given)
 // those touching the listed points.
 void fuse_pass(Surface &s, float stretch, std::vector<int32_t> &touched, StepStats &stats,
@@ -375,66 +500,105 @@ void fuse_pass(Surface &s, float stretch, std::vector<int32_t> &touched, StepSta
   const float rmin2 = s.params().r_min * s.params().r_min;
   const auto &P = s.positions();
   std::vector<EdgeLen> edges;
-  auto consider = [&](int32_t v, bool both_ways) {
-    for (int32_t w : s.ring(v))
-      if (both_ways || v < w) {
-        const float l2 = length2(P[v] - P[w]);
-        if (l2 < rmin2)
-          edges.push_back({l2, std::min(v, w), std::max(v, w)});
-      }
-  };
-  if (around) {
-    for (int32_t v : *around)
-      if (!s.is_dead(v))
-        consider(v, true);
-  } else {
-    collect_edges(s, edges, [&](float l2) { return l2 < rmin2; });
-  }
-  std::sort(edges.begin(), edges.end(), [](const EdgeLen &x, const EdgeLen &y) {
-    return std::tie(x.len2, x.i, x.j) < std::tie(y.len2, y.i, y.j);
-  });
-  edges.erase(
-      std::unique(edges.begin(), edges.end(),
-                  [](const EdgeLen &x, const EdgeLen &y) { return x.i == y.i && x.j == y.j; }),
-      edges.end());
-  for (const auto &e : edges) {
-    if (s.is_dead(e.i) || s.is_dead(e.j) || !s.has_edge(e.i, e.j))
-      continue;
-    if (length2(P[e.i] - P[e.j]) >= rmin2)
-      continue;
-    // Keep the boundary point so the boundary keeps its shape.
-    int32_t keep = e.i, drop = e.j;
-    if (s.is_boundary(drop) && !s.is_boundary(keep))
-      std::swap(keep, drop);
-    if (collapse_edge(s, keep, drop, stretch) == CollapseVeto::None) {
-      ++stats.fused;
-      touched.push_back(keep);
-      for (int32_t w : s.ring(keep))
-        touched.push_back(w);
-      continue;
+  // A fuse may leave an edge shorter than 0.5 r_min (only longer than the
+  // one it removed); later rounds fuse those, around the points it touched.
+  float limit2 = rmin2;
+  std::vector<int32_t> again;
+  for (int round = 0; round < kFuseRounds; ++round) {
+    edges.clear();
+    auto consider = [&](int32_t v, bool both_ways) {
+      for (int32_t w : s.ring(v))
+        if (both_ways || v < w) {
+          const float l2 = length2(P[v] - P[w]);
+          if (l2 < limit2)
+            edges.push_back({l2, std::min(v, w), std::max(v, w)});
+        }
+    };
+    if (round > 0) {
+      for (int32_t v : again)
+        if (!s.is_dead(v))
+          consider(v, true);
+    } else if (around) {
+      for (int32_t v : *around)
+        if (!s.is_dead(v))
+          consider(v, true);
+    } else {
+      collect_edges(s, edges, [&](float l2) { return l2 < rmin2; });
     }
-    // Remedies for a refused fuse. A valence-3 point opposite the edge (a
-    // thin tip, where the link condition fails) is removed into an endpoint
-    // first; else flip the short edge away when the flip is acceptable;
-    // otherwise relaxation lengthens it over the next steps.
-    bool removed_tip = false;
-    for (int32_t v : {s.left_of(e.i, e.j), s.right_of(e.i, e.j)})
-      if (!removed_tip && v >= 0 && !s.is_boundary(v) && s.valence(v) == 3 &&
-          collapse_edge(s, keep, v, stretch) == CollapseVeto::None) {
+    if (edges.empty())
+      break;
+    std::sort(edges.begin(), edges.end(), [](const EdgeLen &x, const EdgeLen &y) {
+      return std::tie(x.len2, x.i, x.j) < std::tie(y.len2, y.i, y.j);
+    });
+    edges.erase(
+        std::unique(edges.begin(), edges.end(),
+                    [](const EdgeLen &x, const EdgeLen &y) { return x.i == y.i && x.j == y.j; }),
+        edges.end());
+    const std::size_t mark = touched.size();
+    for (const auto &e : edges) {
+      if (s.is_dead(e.i) || s.is_dead(e.j) || !s.has_edge(e.i, e.j))
+        continue;
+      if (length2(P[e.i] - P[e.j]) >= limit2)
+        continue;
+      // Keep the boundary point so the boundary keeps its shape.
+      int32_t keep = e.i, drop = e.j;
+      if (s.is_boundary(drop) && !s.is_boundary(keep))
+        std::swap(keep, drop);
+      auto fused = [&] {
         ++stats.fused;
         touched.push_back(keep);
-        removed_tip = true;
+        for (int32_t w : s.ring(keep))
+          touched.push_back(w);
+      };
+      const CollapseVeto veto = collapse_edge(s, keep, drop, stretch);
+      if (veto == CollapseVeto::None) {
+        fused();
+        continue;
       }
-    if (removed_tip)
-      continue;
-    if (s.left_of(e.i, e.j) >= 0 && s.right_of(e.i, e.j) >= 0 && flip_edge(s, e.i, e.j)) {
-      ++stats.flipped;
-      touched.push_back(e.i);
-      touched.push_back(e.j);
-      continue;
+      // Remedies for a refused fuse. A valence-3 point opposite the edge (a
+      // thin tip, where the link condition fails) is removed into an endpoint
+      // first.
+      auto remove_tip = [&] {
+        for (int32_t v : {s.left_of(keep, drop), s.right_of(keep, drop)})
+          if (v >= 0 && !s.is_boundary(v) && s.valence(v) == 3 &&
+              collapse_edge(s, keep, v, stretch) == CollapseVeto::None) {
+            ++stats.fused;
+            touched.push_back(keep);
+            return true;
+          }
+        return false;
+      };
+      if (remove_tip())
+        continue;
+      // An edge below 0.5 r_min whose fuse the link condition refuses lies on
+      // a neck: a point linked to both ends closes a 3-cycle that bounds no
+      // triangle, and no flip or fuse near it can pass the guards (the tube
+      // beyond is thinner than the sampling holds). When the neck cuts off a
+      // small tip, the tip is removed and the neck capped, then fused.
+      if (veto == CollapseVeto::Link && cap_thin_neck(s, keep, drop, touched, stats)) {
+        if (collapse_edge(s, keep, drop, stretch) == CollapseVeto::None) {
+          fused();
+          continue;
+        }
+        if (remove_tip())
+          continue;
+      }
+      // Else flip the short edge away when the flip is acceptable; otherwise
+      // relaxation lengthens it over the next steps.
+      if (s.has_edge(keep, drop) && s.left_of(e.i, e.j) >= 0 && s.right_of(e.i, e.j) >= 0 &&
+          flip_edge(s, e.i, e.j)) {
+        ++stats.flipped;
+        touched.push_back(e.i);
+        touched.push_back(e.j);
+        continue;
+      }
+      if (count_refused && round == 0)
+        ++stats.refused_fuses;
     }
-    if (count_refused)
-      ++stats.refused_fuses;
+    again.assign(touched.begin() + static_cast<std::ptrdiff_t>(mark), touched.end());
+    std::sort(again.begin(), again.end());
+    again.erase(std::unique(again.begin(), again.end()), again.end());
+    limit2 = 0.25f * rmin2;
   }
 }
 

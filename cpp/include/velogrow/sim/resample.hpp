@@ -44,7 +44,10 @@ bool flip_improves_valence(const Surface &s, int32_t i, int32_t j);
 /// One resampling round: collapse edges shorter than r_min (shortest first),
 /// split every edge longer than r_max (longest first, repeated until none is
 /// left), then flip edges around the points these touched. Dead points are
-/// compacted at the end. Adds to stats.
+/// compacted at the end. Adds to stats. An edge below 0.5 r_min that a fuse
+/// left is fused in a further round; one on a neck (a 3-cycle bounding no
+/// triangle, which the link condition never lets fuse) that cuts off a small
+/// tip has the tip removed (its points count as fused) and the neck capped.
 void resample(Surface &s, StepStats &stats);
 
 /// Resamples until no edge is out of [r_min, r_max] or max_rounds pass,
