@@ -8,30 +8,13 @@
 
 #include <glm/common.hpp>
 
+#include "velogrow/sim/morton.hpp"
 #include "velogrow/sim/parallel.hpp"
 
 namespace velogrow {
 
 namespace {
 constexpr int64_t kMinPerWorker = 4096;
-
-// Runs fn(w) for w in [0, workers) on that many threads.
-template <class Fn> void run_workers(int workers, Fn &&fn) {
-  std::vector<std::jthread> pool;
-  for (int w = 1; w < workers; ++w)
-    pool.emplace_back([&fn, w] { fn(w); });
-  fn(0);
-}
-
-uint64_t spread3(uint64_t x) {
-  x &= 0x1FFFFF;
-  x = (x | x << 32) & 0x1F00000000FFFFULL;
-  x = (x | x << 16) & 0x1F0000FF0000FFULL;
-  x = (x | x << 8) & 0x100F00F00F00F00FULL;
-  x = (x | x << 4) & 0x10C30C30C30C30C3ULL;
-  x = (x | x << 2) & 0x1249249249249249ULL;
-  return x;
-}
 } // namespace
 
 void SpatialHash::rehash(std::size_t cap) {
@@ -110,7 +93,8 @@ void SpatialHash::build(std::span<const glm::vec3> positions, std::span<const gl
     const auto u = [&](int a) {
       return static_cast<uint64_t>(bc[static_cast<std::size_t>(a)] + off);
     };
-    order_[b] = {spread3(u(0)) << 2 | spread3(u(1)) << 1 | spread3(u(2)), static_cast<int32_t>(b)};
+    order_[b] = {morton_spread3(u(0)) << 2 | morton_spread3(u(1)) << 1 | morton_spread3(u(2)),
+                 static_cast<int32_t>(b)};
   }
   std::sort(order_.begin(), order_.end());
   coords_.clear();

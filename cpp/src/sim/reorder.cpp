@@ -4,19 +4,9 @@
 #include <cmath>
 #include <numeric>
 
-namespace velogrow {
+#include "velogrow/sim/morton.hpp"
 
-namespace {
-uint64_t spread3(uint64_t x) {
-  x &= 0x1FFFFF;
-  x = (x | x << 32) & 0x1F00000000FFFFULL;
-  x = (x | x << 16) & 0x1F0000FF0000FFULL;
-  x = (x | x << 8) & 0x100F00F00F00F00FULL;
-  x = (x | x << 4) & 0x10C30C30C30C30C3ULL;
-  x = (x | x << 2) & 0x1249249249249249ULL;
-  return x;
-}
-} // namespace
+namespace velogrow {
 
 std::vector<int32_t> morton_order(const Surface &s, float cell) {
   const int32_t n = s.num_points();
@@ -29,7 +19,7 @@ std::vector<int32_t> morton_order(const Surface &s, float cell) {
       return static_cast<uint64_t>(static_cast<int64_t>(std::floor(v * inv)) + off);
     };
     keys[static_cast<std::size_t>(i)] = {
-        spread3(c(p.x)) | spread3(c(p.y)) << 1 | spread3(c(p.z)) << 2, i};
+        morton_spread3(c(p.x)) | morton_spread3(c(p.y)) << 1 | morton_spread3(c(p.z)) << 2, i};
   }
   std::sort(keys.begin(), keys.end());
   std::vector<int32_t> order(static_cast<std::size_t>(n));

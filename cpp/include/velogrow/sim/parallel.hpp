@@ -17,6 +17,14 @@ inline int resolve_threads(int requested) {
   return hw == 0 ? 1 : static_cast<int>(hw);
 }
 
+/// Runs fn(w) for w in [0, workers) on that many threads (w = 0 on the caller's).
+template <class Fn> void run_workers(int workers, Fn &&fn) {
+  std::vector<std::jthread> pool;
+  for (int w = 1; w < workers; ++w)
+    pool.emplace_back([&fn, w] { fn(w); });
+  fn(0);
+}
+
 /// Calls fn(begin, end, worker) on `workers` contiguous slices of [0, n).
 /// Small loops run inline.
 template <class Fn> void parallel_for(int64_t n, int workers, Fn &&fn) {
