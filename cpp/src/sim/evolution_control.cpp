@@ -9,6 +9,45 @@
 
 namespace velogrow {
 
+namespace {
+
+// The fast path's branch-free pre-filter: flags the gathered candidates that
+// could hold a move from p to q (the tests of judge in controlled_move, with
+// a margin for rounding), returns whether any is flagged. It decides nothing
+// by itself, so the AVX2 build (picked at load time where the CPU has it)
+// and the baseline one give the same result.
+constexpr float kMargin = 1.0001f;
+constexpr float kFarAway = 1e18f; // its square is still finite
+__attribute__((target_clones("avx2", "default"))) int32_t
+flag_candidates(EvolutionScratch::Gather &g, int count, glm::vec3 q, glm::vec3 p, float far2m,
+                float reach2m) {
+  const float qx = q.x, qy = q.y, qz = q.z, px = p.x, py = p.y, pz = p.z;
+  const float *__restrict gx = g.x.data(), *__restrict gy = g.y.data(), *__restrict gz = g.z.data(),
+                          *__restrict gx2 = g.x2.data(), *__restrict gy2 = g.y2.data(),
+                          *__restrict gz2 = g.z2.data();
+  int32_t *__restrict flag = g.flag.data();
+  int32_t any = 0;
+  // count is a multiple of 8 (the gather pads with far points), so the
+  // vector loop needs no scalar tail.
+  count &= ~7;
+  for (int k = 0; k < count; ++k) {
+    const float ax = gx[k] - qx, ay = gy[k] - qy, az = gz[k] - qz;
+    const float bx = gx2[k] - qx, by = gy2[k] - qy, bz = gz2[k] - qz;
+    const float cx0 = gx[k] - px, cy0 = gy[k] - py, cz0 = gz[k] - pz;
+    const float now2 = ax * ax + ay * ay + az * az;
+    const float next2 = bx * bx + by * by + bz * bz;
+    const float old2 = cx0 * cx0 + cy0 * cy0 + cz0 * cz0;
+    const float near2 = std::min(now2, next2);
+    const int32_t hit = static_cast<int32_t>(now2 < far2m) & static_cast<int32_t>(near2 < reach2m) &
+                        static_cast<int32_t>(near2 < old2 * kMargin);
+    flag[k] = hit;
+    any |= hit;
+  }
+  return any;
+}
+
+} // namespace
+
 int64_t controlled_move(Surface &s, std::span<const glm::vec3> disp, const glm::vec3 *vel_only,
                         const SpatialHash &grid, float reach, float floor, float max_move,
                         int workers, EvolutionScratch &scratch, std::vector<uint8_t> &held) {
@@ -17,11 +56,9 @@ int64_t controlled_move(Surface &s, std::span<const glm::vec3> disp, const glm::
   const float far2 = radius * radius;
   const float cull2 = far2 * 1.001f;
   // Margins of the fast path's conservative tests.
-  constexpr float kMargin = 1.0001f;
   const float far2m = far2 * kMargin;
   const float reach2m = reach * reach * kMargin;
   const float gather_r = reach + 2.0f * max_move;
-  const float gather2 = gather_r * gather_r * 1.001f;
   // The gather reads the 3 x 3 x 3 cells around a cell: complete only when
   // cells are wider than the gather radius (they are unless a cell size was
   // set below it, or relaxation moved a point further than reach).
@@ -62,29 +99,58 @@ int64_t controlled_move(Surface &s, std::span<const glm::vec3> disp, const glm::
     // Gathers, structure of arrays, every point that could come within
     // reach of a point of cur_cell: those within reach + 2 max_move of the
     // cell's points (a point moves at most max_move, and so does q from p).
+    // Only candidates within reach + max_move of the box of the cell's
+    // destinations can pass the first test of the fast path (|o - q| <
+    // reach + max_move for a destination q in that box), so cells beyond it
+    // are left out (with a margin for rounding). The cells of a z column of
+    // one brick are consecutive, so their points are copied as one run.
+    const auto &cols = grid.columns();
     auto gather = [&](EvolutionScratch::Gather &gb, int32_t *cells) {
-      const SpatialHash::Box &own = grid.cell_box(cur_cell);
-      int count = 0;
+      const SpatialHash::Box &own = grid.dest_box(cur_cell);
       grid.around(cur_cell, bricks, cells);
+      int count = 0;
+      int32_t run0 = 0, run1 = 0; // the run being collected
+      auto flush = [&] {
+        const int32_t len = run1 - run0;
+        if (len <= 0)
+          return;
+        gb.reserve(static_cast<std::size_t>(count + len + 8));
+        const auto from = static_cast<std::ptrdiff_t>(run0);
+        const auto to = static_cast<std::ptrdiff_t>(count);
+        std::copy_n(cols.x.begin() + from, len, gb.x.begin() + to);
+        std::copy_n(cols.y.begin() + from, len, gb.y.begin() + to);
+        std::copy_n(cols.z.begin() + from, len, gb.z.begin() + to);
+        std::copy_n(cols.x2.begin() + from, len, gb.x2.begin() + to);
+        std::copy_n(cols.y2.begin() + from, len, gb.y2.begin() + to);
+        std::copy_n(cols.z2.begin() + from, len, gb.z2.begin() + to);
+        for (int32_t k = 0; k < len; ++k)
+          gb.entry[static_cast<std::size_t>(count + k)] = run0 + k;
+        count += len;
+      };
       for (int t = 0; t < 27; ++t) {
         const int32_t c = cells[t];
         if (c < 0)
           continue;
         const SpatialHash::Box &bx = grid.cell_box(c);
         const glm::vec3 gap = glm::max(glm::max(bx.lo - own.hi, own.lo - bx.hi), glm::vec3(0.0f));
-        if (glm::dot(gap, gap) > gather2)
+        if (glm::dot(gap, gap) > cull2)
           continue;
         const int32_t k0 = grid.cell_begin(c), k1 = grid.cell_begin(c + 1);
-        gb.reserve(static_cast<std::size_t>(count + k1 - k0));
-        for (int32_t k = k0; k < k1; ++k, ++count) {
-          const SpatialHash::Entry &oe = entries[static_cast<std::size_t>(k)];
-          const auto u = static_cast<std::size_t>(count);
-          gb.x[u] = oe.p.x, gb.y[u] = oe.p.y, gb.z[u] = oe.p.z;
-          gb.x2[u] = oe.p.x + oe.d.x, gb.y2[u] = oe.p.y + oe.d.y, gb.z2[u] = oe.p.z + oe.d.z;
-          gb.entry[u] = k;
+        if (k0 != run1) {
+          flush();
+          run0 = k0;
         }
+        run1 = k1;
       }
-      return count;
+      flush();
+      // Pad to a multiple of 8 with points too far to be flagged.
+      gb.reserve(static_cast<std::size_t>(count + 8));
+      for (int k = count; k % 8 != 0; ++k) {
+        const auto u = static_cast<std::size_t>(k);
+        gb.x[u] = gb.y[u] = gb.z[u] = gb.x2[u] = gb.y2[u] = gb.z2[u] = kFarAway;
+        gb.entry[u] = -1;
+      }
+      return (count + 7) & ~7;
     };
     for (int64_t kk = b; kk < e; ++kk) {
       const SpatialHash::Entry &me = entries[static_cast<std::size_t>(kk)];
@@ -198,31 +264,12 @@ int64_t controlled_move(Surface &s, std::span<const glm::vec3> disp, const glm::
         // only those. Only when one of them holds i is the exact query run,
         // which decides (and in its order, names the reason).
         if (fast) {
-          const float qx = q.x, qy = q.y, qz = q.z, px = p.x, py = p.y, pz = p.z;
-          const float *__restrict gx = g.x.data(), *__restrict gy = g.y.data(),
-                                  *__restrict gz = g.z.data(), *__restrict gx2 = g.x2.data(),
-                                  *__restrict gy2 = g.y2.data(), *__restrict gz2 = g.z2.data();
-          int32_t *__restrict flag = g.flag.data();
-          int32_t any = 0;
-          const int count = m;
-          for (int k = 0; k < count; ++k) {
-            const float ax = gx[k] - qx, ay = gy[k] - qy, az = gz[k] - qz;
-            const float bx = gx2[k] - qx, by = gy2[k] - qy, bz = gz2[k] - qz;
-            const float cx0 = gx[k] - px, cy0 = gy[k] - py, cz0 = gz[k] - pz;
-            const float now2 = ax * ax + ay * ay + az * az;
-            const float next2 = bx * bx + by * by + bz * bz;
-            const float old2 = cx0 * cx0 + cy0 * cy0 + cz0 * cz0;
-            const float near2 = std::min(now2, next2);
-            const int32_t hit = static_cast<int32_t>(now2 < far2m) &
-                                static_cast<int32_t>(near2 < reach2m) &
-                                static_cast<int32_t>(near2 < old2 * kMargin);
-            flag[k] = hit;
-            any |= hit;
-          }
+          const int32_t any = flag_candidates(g, m, q, p, far2m, reach2m);
           if (!any)
             return true;
           bool clear = true;
-          for (int k = 0; k < count && clear; ++k)
+          const int32_t *flag = g.flag.data();
+          for (int k = 0; k < m && clear; ++k)
             if (flag[k])
               clear =
                   judge(entries[static_cast<std::size_t>(g.entry[static_cast<std::size_t>(k)])]);

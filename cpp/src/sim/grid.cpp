@@ -174,15 +174,26 @@ void SpatialHash::build(std::span<const glm::vec3> positions, std::span<const gl
     });
   }
   boxes_.resize(cells);
+  dest_boxes_.resize(cells);
+  for (auto *v : {&cols_.x, &cols_.y, &cols_.z, &cols_.x2, &cols_.y2, &cols_.z2})
+    v->resize(n);
   auto box_range = [&](std::size_t c0, std::size_t c1) {
     for (std::size_t c = c0; c < c1; ++c) {
-      Box b{entries_[static_cast<std::size_t>(start_[c])].p,
-            entries_[static_cast<std::size_t>(start_[c])].p};
-      for (int32_t k = start_[c] + 1; k < start_[c + 1]; ++k) {
-        b.lo = glm::min(b.lo, entries_[static_cast<std::size_t>(k)].p);
-        b.hi = glm::max(b.hi, entries_[static_cast<std::size_t>(k)].p);
+      const Entry &first = entries_[static_cast<std::size_t>(start_[c])];
+      Box b{first.p, first.p}, d{first.p + first.d, first.p + first.d};
+      for (int32_t k = start_[c]; k < start_[c + 1]; ++k) {
+        const Entry &e = entries_[static_cast<std::size_t>(k)];
+        const glm::vec3 q = e.p + e.d;
+        b.lo = glm::min(b.lo, e.p);
+        b.hi = glm::max(b.hi, e.p);
+        d.lo = glm::min(d.lo, q);
+        d.hi = glm::max(d.hi, q);
+        const auto u = static_cast<std::size_t>(k);
+        cols_.x[u] = e.p.x, cols_.y[u] = e.p.y, cols_.z[u] = e.p.z;
+        cols_.x2[u] = q.x, cols_.y2[u] = q.y, cols_.z2[u] = q.z;
       }
       boxes_[c] = b;
+      dest_boxes_[c] = d;
     }
   };
   parallel_for(static_cast<int64_t>(cells), workers, [&](int64_t b, int64_t e, int) {

@@ -30,33 +30,14 @@ double ms_since(Clock::time_point t) {
 namespace {
 // Edges far longer than r_max (a surface whose positions or parameters were
 // changed, or a hand-edited file) would make resampling spawn points without
-// bound. Estimate the points the split passes need before anything moves and
-// refuse a step that would exceed kMaxPoints, so the surface is left intact.
-void check_growth_fits(const Surface &s, int workers) {
-  const auto &P = s.positions();
+// bound. The first substep's displacement pass lists the edges longer than
+// r_max (`long_edges`, in point order) before anything moves; this refuses a
+// step that would exceed kMaxPoints, so the surface is left intact.
+void check_growth_fits(const Surface &s, const std::vector<std::vector<double>> &long_edges) {
   const double rmax = s.params().r_max;
   double needed = static_cast<double>(s.num_points());
   double longest = 0.0;
-  // Only edges near r_max or longer need the square root (the margin
-  // keeps the test exactly the one below). The workers list the long edges
-  // in index order; they are summed in that order, as one loop would.
-  const double pre2 = 0.999 * rmax * rmax;
-  std::vector<std::vector<double>> parts(static_cast<std::size_t>(workers));
-  parallel_for(s.num_points(), workers, [&](int64_t b, int64_t e, int w) {
-    auto &part = parts[static_cast<std::size_t>(w)];
-    for (auto i = static_cast<int32_t>(b); i < static_cast<int32_t>(e); ++i)
-      for (int32_t j : s.ring(i))
-        if (i < j) {
-          const glm::vec3 d = P[i] - P[j];
-          const float l2 = glm::dot(d, d);
-          if (!(static_cast<double>(l2) > pre2))
-            continue;
-          const double l = std::sqrt(static_cast<double>(l2));
-          if (l > rmax)
-            part.push_back(l);
-        }
-  });
-  for (const auto &part : parts)
+  for (const auto &part : long_edges)
     for (double l : part) {
       // Splitting an edge of length l to r_max refines its two triangles
       // about (l / r_max)^2 times.
@@ -138,7 +119,6 @@ StepStats StepWorkspace::advance(Surface &s) {
   }
   const double max_speed = std::sqrt(static_cast<double>(max_speed2));
   st.max_speed = max_speed;
-  check_growth_fits(s, workers);
   const double max_move = prm.substep_fraction * prm.r_min;
   const double need = std::ceil(max_speed * prm.dt / max_move);
   if (need > kMaxSubsteps)
@@ -164,24 +144,38 @@ StepStats StepWorkspace::advance(Surface &s) {
     const float relax = prm.relax;
     const float rmin2 = prm.r_min * prm.r_min;
     worker_max_.assign(static_cast<std::size_t>(workers), 0.0f);
+    // The first substep also lists the edges longer than r_max (only those
+    // near it need the square root; the margin keeps the test exact).
+    const bool first = sub == 0;
+    const double rmax = prm.r_max;
+    const double pre2 = 0.999 * rmax * rmax;
+    if (first)
+      long_edges_.assign(static_cast<std::size_t>(workers), {});
     parallel_for(n, workers, [&](int64_t b, int64_t e, int w) {
       float wmax = 0.0f; // a local: workers' slots share a cache line
+      auto &longs = long_edges_[first ? static_cast<std::size_t>(w) : 0];
       for (int64_t ii = b; ii < e; ++ii) {
         const auto i = static_cast<int32_t>(ii);
         glm::vec3 d = Vs[i] * h;
+        const auto r = s.ring(i);
+        glm::vec3 c(0.0f);
+        float shortest2 = rmin2;
+        for (int32_t w : r) {
+          c += P[w];
+          const glm::vec3 e = P[w] - P[i];
+          const float l2 = glm::dot(e, e);
+          shortest2 = std::min(shortest2, l2);
+          if (first && static_cast<double>(l2) > pre2 && i < w) {
+            const double l = std::sqrt(static_cast<double>(l2));
+            if (l > rmax)
+              longs.push_back(l);
+          }
+        }
         // Tangential relaxation rides along with motion, so it is checked by
         // evolution control like any other displacement. It acts where the
         // surface moves and where a refused fuse left a short edge.
         if (relax > 0.0f && !s.is_boundary(i)) {
           const bool moving = d.x != 0.0f || d.y != 0.0f || d.z != 0.0f;
-          glm::vec3 c(0.0f);
-          float shortest2 = rmin2;
-          const auto r = s.ring(i);
-          for (int32_t w : r) {
-            c += P[w];
-            const glm::vec3 e = P[w] - P[i];
-            shortest2 = std::min(shortest2, glm::dot(e, e));
-          }
           if (moving || shortest2 < rmin2) {
             c = c / static_cast<float>(r.size()) - P[i];
             c -= glm::dot(c, N[i]) * N[i];
@@ -194,6 +188,8 @@ StepStats StepWorkspace::advance(Surface &s) {
       }
       worker_max_[static_cast<std::size_t>(w)] = wmax;
     });
+    if (first)
+      check_growth_fits(s, long_edges_);
     float max_move_sub = 0.0f;
     for (float m2 : worker_max_)
       max_move_sub = std::max(max_move_sub, std::sqrt(m2));

@@ -152,27 +152,6 @@ void Surface::remove_channel(const std::string &name) {
     throw InvalidInput("no channel named '" + name + "'");
 }
 
-int Surface::find_in_ring(int32_t i, int32_t j) const {
-  const int32_t *r = ring_.data() + static_cast<std::size_t>(i) * kMaxValence;
-  const int n = val_[i];
-  for (int k = 0; k < n; ++k)
-    if (r[k] == j)
-      return k;
-  return -1;
-}
-
-int32_t Surface::left_of(int32_t i, int32_t j) const {
-  // Triangle (i, ring[k], ring[k+1]) is counter-clockwise, so the vertex after
-  // j in i's ring closes the triangle on the left of i->j.
-  const int k = find_in_ring(i, j);
-  if (k < 0)
-    return -1;
-  const int n = val_[i];
-  if (k + 1 < n)
-    return ring_[static_cast<std::size_t>(i) * kMaxValence + k + 1];
-  return bnd_[i] ? -1 : ring_[static_cast<std::size_t>(i) * kMaxValence];
-}
-
 std::vector<std::array<int32_t, 2>> Surface::edge_list() const {
   std::vector<std::array<int32_t, 2>> out;
   out.reserve(static_cast<std::size_t>(num_edges()));

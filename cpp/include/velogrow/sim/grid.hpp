@@ -56,6 +56,14 @@ public:
     return coords_[static_cast<std::size_t>(c)];
   }
   const Box &cell_box(int32_t c) const { return boxes_[static_cast<std::size_t>(c)]; }
+  /// Bounds of where the points of cell c are going (position + displacement).
+  const Box &dest_box(int32_t c) const { return dest_boxes_[static_cast<std::size_t>(c)]; }
+  /// The entries' positions and destinations as structure of arrays, in
+  /// entry order (for vectorised scans).
+  struct Columns {
+    std::vector<float> x, y, z, x2, y2, z2;
+  };
+  const Columns &columns() const { return cols_; }
   int64_t coord(float v) const { return static_cast<int64_t>(std::floor(v * inv_cell_)); }
 
   /// The cell with these coordinates, or -1.
@@ -123,7 +131,8 @@ private:
   std::vector<int32_t> fill_;
   std::vector<int32_t> worker_fill_; // per worker and cell, pass 3
   std::vector<Entry> entries_;
-  std::vector<Box> boxes_;
+  std::vector<Box> boxes_, dest_boxes_;
+  Columns cols_;
 };
 
 template <class Fn> bool SpatialHash::for_each_near(const glm::vec3 &c, float r, Fn &&fn) const {

@@ -33,6 +33,7 @@ private:
   EvolutionScratch scratch_;
   std::vector<glm::vec3> disp_, vel_disp_;
   std::vector<float> worker_max_;
+  std::vector<std::vector<double>> long_edges_; // per worker, first substep
   std::vector<uint8_t> held_;
 };
 

@@ -94,11 +94,28 @@ public:
     return {ring_.data() + static_cast<std::size_t>(i) * kMaxValence, val_[i]};
   }
   /// Index of j in i's ring, or -1.
-  int find_in_ring(int32_t i, int32_t j) const;
+  int find_in_ring(int32_t i, int32_t j) const {
+    const int32_t *r = ring_.data() + static_cast<std::size_t>(i) * kMaxValence;
+    const int n = val_[i];
+    for (int k = 0; k < n; ++k)
+      if (r[k] == j)
+        return k;
+    return -1;
+  }
   bool has_edge(int32_t i, int32_t j) const { return find_in_ring(i, j) >= 0; }
   /// Third vertex of the triangle (i, j, k) to the left of the directed edge
   /// i->j, or -1 when i->j is on the boundary.
-  int32_t left_of(int32_t i, int32_t j) const;
+  int32_t left_of(int32_t i, int32_t j) const {
+    // Triangle (i, ring[k], ring[k+1]) is counter-clockwise, so the vertex
+    // after j in i's ring closes the triangle on the left of i->j.
+    const int k = find_in_ring(i, j);
+    if (k < 0)
+      return -1;
+    const int32_t *r = ring_.data() + static_cast<std::size_t>(i) * kMaxValence;
+    if (k + 1 < val_[i])
+      return r[k + 1];
+    return bnd_[i] ? -1 : r[0];
+  }
   /// Third vertex of the triangle (j, i, k) to the right of i->j, or -1.
   int32_t right_of(int32_t i, int32_t j) const { return left_of(j, i); }
   /// All edges (i < j), in point order.
