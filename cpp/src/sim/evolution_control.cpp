@@ -157,20 +157,13 @@ int64_t controlled_move(Surface &s, std::span<const glm::vec3> disp, const glm::
       const int32_t i = me.index;
       const glm::vec3 p = me.p;
       const glm::vec3 d = me.d;
-      // Points come in cell order, not index order: fetch ahead what the
-      // fold guard reads (the ring, then its corners) and the normal.
+      // Points come in cell order, not index order: fetch ahead the ring
+      // and the normal (fetching the ring's corners too gained nothing).
       if (kk + 8 < e) {
         const int32_t j = entries[static_cast<std::size_t>(kk + 8)].index;
         __builtin_prefetch(s.ring(j).data());
         __builtin_prefetch(Np + j);
         __builtin_prefetch(next.data() + j, 1);
-      }
-      if (kk + 4 < e) {
-        const int32_t j = entries[static_cast<std::size_t>(kk + 4)].index;
-        for (int32_t x : s.ring(j)) {
-          __builtin_prefetch(Pp + x);
-          __builtin_prefetch(disp.data() + x);
-        }
       }
       next[static_cast<std::size_t>(i)] = p;
       if (d.x == 0.0f && d.y == 0.0f && d.z == 0.0f)

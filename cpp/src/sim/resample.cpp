@@ -295,25 +295,32 @@ struct EdgeLen {
   int32_t i, j;
 };
 
-// Appends every edge (i < j) whose squared length passes keep(len2), scanning
-// the points in parallel; callers sort the result, so the order of the
-// workers' parts does not matter.
-template <class Keep> void collect_edges(const Surface &s, std::vector<EdgeLen> &out, Keep &&keep) {
+// Appends every edge (i < j) shorter than r_min to `shorts` and longer than
+// r_max to `longs`, scanning the points in parallel; callers sort the
+// results, so the order of the workers' parts does not matter.
+void collect_edges(const Surface &s, std::vector<EdgeLen> &shorts, std::vector<EdgeLen> &longs) {
   const int workers = resolve_threads(s.params().threads);
   const auto &P = s.positions();
-  std::vector<std::vector<EdgeLen>> parts(static_cast<std::size_t>(workers));
+  const float rmin2 = s.params().r_min * s.params().r_min;
+  const float rmax2 = s.params().r_max * s.params().r_max;
+  std::vector<std::vector<EdgeLen>> parts(2 * static_cast<std::size_t>(workers));
   parallel_for(s.num_points(), workers, [&](int64_t b, int64_t e, int w) {
-    auto &part = parts[static_cast<std::size_t>(w)];
+    auto &sp = parts[2 * static_cast<std::size_t>(w)];
+    auto &lp = parts[2 * static_cast<std::size_t>(w) + 1];
     for (auto v = static_cast<int32_t>(b); v < static_cast<int32_t>(e); ++v)
       for (int32_t u : s.ring(v))
         if (v < u) {
           const float l2 = length2(P[v] - P[u]);
-          if (keep(l2))
-            part.push_back({l2, v, u});
+          if (l2 < rmin2)
+            sp.push_back({l2, v, u});
+          else if (l2 > rmax2)
+            lp.push_back({l2, v, u});
         }
   });
-  for (const auto &part : parts)
-    out.insert(out.end(), part.begin(), part.end());
+  for (std::size_t w = 0; w < parts.size(); ++w) {
+    auto &out = w % 2 == 0 ? shorts : longs;
+    out.insert(out.end(), parts[w].begin(), parts[w].end());
+  }
 }
 
 void flip_around(Surface &s, std::vector<int32_t> &touched, StepStats &stats) {
@@ -493,10 +500,11 @@ bool cap_thin_neck(Surface &s, int32_t i, int32_t j, std::vector<int32_t> &touch
   return true;
 }
 
-// Fuses short edges, shortest first: all of them, or (when `around` is given)
-// those touching the listed points.
+// Fuses short edges, shortest first: those touching the listed points
+// (`around`), or else the given short edges of the whole surface.
 void fuse_pass(Surface &s, float stretch, std::vector<int32_t> &touched, StepStats &stats,
-               bool count_refused, const std::vector<int32_t> *around = nullptr) {
+               bool count_refused, const std::vector<int32_t> *around,
+               std::vector<EdgeLen> *shorts = nullptr) {
   const float rmin2 = s.params().r_min * s.params().r_min;
   const auto &P = s.positions();
   std::vector<EdgeLen> edges;
@@ -523,7 +531,7 @@ void fuse_pass(Surface &s, float stretch, std::vector<int32_t> &touched, StepSta
         if (!s.is_dead(v))
           consider(v, true);
     } else {
-      collect_edges(s, edges, [&](float l2) { return l2 < rmin2; });
+      edges.swap(*shorts); // the short edges of the whole surface
     }
     if (edges.empty())
       break;
@@ -614,7 +622,14 @@ void resample(Surface &s, StepStats &stats) {
   // compressed region can always fuse; the spawn pass then splits what was
   // stretched, and a second, strict fuse pass removes the short edges those
   // splits made where it can without stretching anything.
-  fuse_pass(s, kFuseStretch, touched, stats, false);
+  // One scan of all edges finds the short ones for the fuse pass and the
+  // long ones; after the fuse pass, the long edges are those of that list
+  // still there and still long, plus those of the points it touched (the
+  // only points that moved or gained links), the same set a second scan
+  // would find.
+  std::vector<EdgeLen> shorts, longs;
+  collect_edges(s, shorts, longs);
+  fuse_pass(s, kFuseStretch, touched, stats, false, nullptr, &shorts);
   // Spawn: longest first; new edges all touch new points, so later rounds
   // rescan only those.
   std::vector<int32_t> scan, spawned;
@@ -629,7 +644,19 @@ void resample(Surface &s, StepStats &stats) {
       }
     };
     if (full) {
-      collect_edges(s, edges, [&](float l2) { return l2 > rmax2; });
+      for (const auto &e : longs)
+        if (!s.is_dead(e.i) && !s.is_dead(e.j) && s.has_edge(e.i, e.j)) {
+          const float l2 = length2(P[e.i] - P[e.j]);
+          if (l2 > rmax2)
+            edges.push_back({l2, e.i, e.j});
+        }
+      for (int32_t v : touched)
+        if (!s.is_dead(v))
+          for (int32_t w : s.ring(v)) {
+            const float l2 = length2(P[v] - P[w]);
+            if (l2 > rmax2)
+              edges.push_back({l2, std::min(v, w), std::max(v, w)});
+          }
     } else {
       for (int32_t v : scan)
         consider(v);
