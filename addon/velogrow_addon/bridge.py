@@ -3,7 +3,9 @@
 Everything here moves whole arrays (foreach_get / foreach_set with float32 or
 int32 buffers); there is no per-point Python loop on a tick. A growth object
 is a vertex mesh (one vertex per surface point, in point order) with a
-Geometry Nodes "Mesh to Points" modifier, so it draws and renders as spheres.
+Geometry Nodes "Mesh to Points" modifier, so it draws and renders as spheres;
+or, displayed as a surface, the same vertices with the surface's triangles,
+so its colors show in Solid (Attribute color), Material Preview and renders.
 Its surface lives in object space in units of the point spacing (r_max = 1,
 the thesis' units); the object's scale holds the real spacing, so recipes and
 operator parameters look the same at any size.
@@ -174,6 +176,7 @@ def _points_group(obj):
     m2p.name = "Mesh to Points"
     m2p.location = (-250, 0)
     setmat = nodes.new('GeometryNodeSetMaterial')
+    setmat.name = "Set Material"
     setmat.location = (0, 0)
     setmat.inputs["Material"].default_value = _material()
     join = nodes.new('GeometryNodeJoinGeometry')
@@ -191,23 +194,38 @@ def points_group(obj):
     return mod.node_group if mod is not None else None
 
 
+def _node(ng, name, kind):
+    node = ng.nodes.get(name)
+    return node if node is not None else next((n for n in ng.nodes if n.type == kind), None)
+
+
 def update_display(obj):
-    """Applies point radius and the wireframe toggle to the modifier."""
+    """Applies point radius, the display mode and the wireframe toggle to the modifier."""
     ng = points_group(obj)
     if ng is None:
         return
-    m2p = ng.nodes.get("Mesh to Points")
+    m2p = _node(ng, "Mesh to Points", 'MESH_TO_POINTS')
     if m2p is not None:
         # Radius is in object space (surface units), like the spacing.
         m2p.inputs["Radius"].default_value = obj.velogrow.point_radius
-    join = ng.nodes.get("Join")
+    join = _node(ng, "Join", 'JOIN_GEOMETRY')
+    setmat = _node(ng, "Set Material", 'SET_MATERIAL')
     gin = next((n for n in ng.nodes if n.type == 'GROUP_INPUT'), None)
-    if join is None or gin is None:
+    if join is None or gin is None or setmat is None or m2p is None:
         return
+    surface = obj.velogrow.display == 'SURFACE'
+    # Points: input -> Mesh to Points -> Set Material; surface: the mesh itself.
+    feed = [lk for lk in ng.links if lk.to_node == setmat]
+    want = gin if surface else m2p
+    if not feed or feed[0].from_node != want:
+        for lk in feed:
+            ng.links.remove(lk)
+        ng.links.new(want.outputs[0], setmat.inputs["Geometry"])
     wire = [lk for lk in ng.links if lk.from_node == gin and lk.to_node == join]
-    if obj.velogrow.show_edges and not wire:
+    edges = obj.velogrow.show_edges and not surface
+    if edges and not wire:
         ng.links.new(gin.outputs[0], join.inputs[0])
-    elif not obj.velogrow.show_edges:
+    elif not edges:
         for lk in wire:
             ng.links.remove(lk)
 
@@ -268,19 +286,23 @@ def display_colors(obj, s):
 
 
 def stream(obj, sess, surface=None):
-    """Copies the surface's points (and edges if shown) into the object's mesh.
+    """Copies the surface's points (and edges or triangles if shown) into the object's mesh.
 
     Returns the number of points. The vertex array is rebuilt only when the
-    point count changed (or edges are shown, whose topology changes each step).
+    point count changed, or when edges or triangles are shown (their topology
+    changes every step).
     """
     s = surface if surface is not None else sess.surface
     me = obj.data
     n = s.num_points
-    show_edges = obj.velogrow.show_edges
-    if len(me.vertices) != n or show_edges or len(me.edges):
+    surface_display = obj.velogrow.display == 'SURFACE'
+    show_edges = obj.velogrow.show_edges and not surface_display
+    if len(me.vertices) != n or show_edges or surface_display or len(me.edges):
         me.clear_geometry()
         me.vertices.add(n)
-        if show_edges:
+        if surface_display:
+            _add_triangles(me, np.ascontiguousarray(s.triangles, dtype=np.int32))
+        elif show_edges:
             e = s.edges
             me.edges.add(len(e))
             me.edges.foreach_set("vertices", np.ascontiguousarray(e, dtype=np.int32).ravel())
@@ -291,10 +313,38 @@ def stream(obj, sess, surface=None):
             me.attributes.remove(attr)
         attr = me.attributes.new(COLOR_ATTR, 'FLOAT_COLOR', 'POINT')
     attr.data.foreach_set("color", display_colors(obj, s).ravel())
-    me.update()
+    _make_active_color(me)
+    me.update(calc_edges=surface_display)
+    if surface_display and len(me.polygons):
+        me.polygons.foreach_set("use_smooth", np.ones(len(me.polygons), dtype=bool))
     if sess is not None:
         sess.last_time, sess.last_points = float(s.time), n
     return n
+
+
+def _add_triangles(me, tris):
+    """Adds (F, 3) triangles to a mesh whose vertices exist (edges: me.update(calc_edges=True))."""
+    nf = len(tris)
+    me.loops.add(3 * nf)
+    me.loops.foreach_set("vertex_index", tris.ravel())
+    me.polygons.add(nf)
+    me.polygons.foreach_set("loop_start", np.arange(0, 3 * nf, 3, dtype=np.int32))
+    try:
+        me.polygons.foreach_set("loop_total", np.full(nf, 3, dtype=np.int32))
+    except (AttributeError, TypeError, RuntimeError):
+        pass  # read-only in Blender 4.x: sizes follow from loop_start
+
+
+def _make_active_color(me):
+    """Solid mode's Attribute color and the Color Attribute node show the active color."""
+    cols = getattr(me, "color_attributes", None)
+    if cols is None:
+        return
+    attr = cols.get(COLOR_ATTR)
+    if attr is not None and cols.active_color_name != COLOR_ATTR:
+        cols.active_color = attr
+        if hasattr(cols, "render_color_index"):
+            cols.render_color_index = cols.active_color_index
 
 
 def streamed_positions(obj):
@@ -413,14 +463,7 @@ def mesh_from_baked(name, m, s, progress=None):
     me = bpy.data.meshes.new(name)
     me.vertices.add(nv)
     me.vertices.foreach_set("co", verts.ravel())
-    me.loops.add(3 * nf)
-    me.loops.foreach_set("vertex_index", faces.ravel())
-    me.polygons.add(nf)
-    me.polygons.foreach_set("loop_start", np.arange(0, 3 * nf, 3, dtype=np.int32))
-    try:
-        me.polygons.foreach_set("loop_total", np.full(nf, 3, dtype=np.int32))
-    except (AttributeError, TypeError, RuntimeError):
-        pass  # read-only in Blender 4.x: sizes follow from loop_start
+    _add_triangles(me, faces)
     if progress:
         progress(0.3)
     me.update(calc_edges=True)

@@ -96,8 +96,14 @@ class VELOGROW_PT_display(_GrowPanel, bpy.types.Panel):
     def draw(self, context):
         props = _growth(context).velogrow
         col = self.layout.column()
-        col.prop(props, "point_radius")
-        col.prop(props, "show_edges")
+        col.prop(props, "display", expand=True)
+        if props.display == 'POINTS':
+            col.prop(props, "point_radius")
+            col.prop(props, "show_edges")
+        else:
+            shading = getattr(context.space_data, "shading", None)
+            if shading is not None and shading.type == 'SOLID' and shading.color_type != 'VERTEX':
+                col.prop(shading, "color_type", text="Solid Colors")
         col.prop(props, "color_mode")
         if props.color_mode == 'VELOCITY':
             col.prop(props, "color_max_speed")

@@ -32,6 +32,12 @@ class VELOGROW_PG_object(bpy.types.PropertyGroup):
     point_radius: FloatProperty(name="Point Radius", default=0.35, min=0.01, soft_max=2.0,
                                 description="Radius of the rendered points, in point spacings",
                                 update=_display_changed)
+    display: EnumProperty(name="Display", items=[
+        ('POINTS', "Points", "Spheres at the points (their colors show in Cycles renders)"),
+        ('SURFACE', "Surface", "The surface's triangles as a shaded mesh: colors show in Solid "
+         "mode (Viewport Shading > Color > Attribute), Material Preview and renders. Rebuilds "
+         "the faces every tick (about 1 ms per 1,000 points)")],
+        default='POINTS', update=_display_changed)
     show_edges: BoolProperty(name="Show Edges", default=False,
                              description="Show the volatile edges as a wireframe (costs a "
                              "full mesh rebuild every tick)", update=_display_changed)

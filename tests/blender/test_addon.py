@@ -141,6 +141,44 @@ def test_wireframe_toggle_streams_the_volatile_edges(clean_scene, addon):
     assert len(obj.data.edges) == 0
 
 
+def evaluated_counts(obj):
+    """(vertices, faces) of the evaluated object's mesh part (a point cloud has none)."""
+    ev = obj.evaluated_get(bpy.context.evaluated_depsgraph_get())
+    m = ev.to_mesh()
+    try:
+        return len(m.vertices), len(m.polygons)
+    finally:
+        ev.to_mesh_clear()
+
+
+def test_surface_display_streams_the_triangles_as_a_shaded_mesh(clean_scene, addon):
+    obj, sess = growth(addon, "SPHERE", size=2.0, spacing=0.2)
+    assert evaluated_counts(obj) == (0, 0)  # points: a point cloud, no mesh
+    obj.velogrow.display = 'SURFACE'
+    assert bpy.ops.velogrow.inflate(speed=3.0) == {'FINISHED'}
+    for _ in range(3):
+        assert addon.tick.tick(obj, wait=True).state == 'STEPPED'
+    s, me = sess.surface, obj.data
+    tris = s.triangles
+    loops = np.empty(len(me.loops), dtype=np.int32)
+    me.loops.foreach_get("vertex_index", loops)
+    np.testing.assert_array_equal(loops.reshape(-1, 3), tris)
+    # The triangles' edges are exactly the volatile edges.
+    e = np.empty(len(me.edges) * 2, dtype=np.int32)
+    me.edges.foreach_get("vertices", e)
+    np.testing.assert_array_equal(np.unique(np.sort(e.reshape(-1, 2), axis=1), axis=0),
+                                  np.unique(np.sort(s.edges, axis=1), axis=0))
+    assert_streamed(addon, obj)
+    assert me.color_attributes.active_color_name == addon.bridge.COLOR_ATTR
+    assert evaluated_counts(obj) == (s.num_points, len(tris))
+    ev = obj.evaluated_get(bpy.context.evaluated_depsgraph_get()).to_mesh()
+    assert [m.name for m in ev.materials if m] == ["velogrow points"]
+    obj.evaluated_get(bpy.context.evaluated_depsgraph_get()).to_mesh_clear()
+    obj.velogrow.display = 'POINTS'
+    assert len(me.polygons) == 0 and len(me.edges) == 0
+    assert evaluated_counts(obj) == (0, 0)
+
+
 # --- operators --------------------------------------------------------------------------
 
 
