@@ -59,6 +59,8 @@ def _setup():
     bpy.ops.velogrow.inflate(speed=1.0)
     bpy.ops.velogrow.gaussian(location=(0.0, 0.0, 1.0), sigma=4.0, scale=2.0, blend='ADD')
     bpy.ops.velogrow.step(count=6)
+    # Surface display: the speed colours show in Solid mode (Attribute colours, set below).
+    bpy.context.active_object.velogrow.display = 'SURFACE'
     for name in ("VELOGROW_PT_create", "VELOGROW_PT_run", "VELOGROW_PT_bake"):
         getattr(bpy.types, name).append(_mark_drawn)
     win, area, regions = _view3d()
