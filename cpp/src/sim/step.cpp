@@ -193,12 +193,14 @@ StepStats StepWorkspace::advance(Surface &s) {
     float max_move_sub = 0.0f;
     for (float m2 : worker_max_)
       max_move_sub = std::max(max_move_sub, std::sqrt(m2));
-    // Cells of 1.5 x the query radius: a query box touches 2-3 cells per axis.
-    // Measured at 120k points: 1.0x 126 ms, 1.5x 66 ms, 2.0x 73 ms of move
-    // phase per step (probes vs candidates).
+    // Cells of 2.3 x the query radius. Evolution control gathers the
+    // candidates once per cell, so larger cells share that work among more
+    // points, at the price of more candidates per point. Measured at 115k
+    // points (ms per step, whole step): 1.5x 43.5, 2.0x 40.2, 2.2x 38.1,
+    // 2.5x 38.0, 3.0x 41; at 1M, 1.5x 465, 2.3x 425.
     const float query = reach + max_move_sub;
     grid_.build({P.data(), static_cast<std::size_t>(n)}, disp_,
-                prm.cell_size > 0.0f ? std::max(prm.cell_size, query) : 1.5f * query, workers);
+                prm.cell_size > 0.0f ? std::max(prm.cell_size, query) : 2.3f * query, workers);
     st.held += controlled_move(s, disp_, vel_disp_.data(), grid_, reach, kLinkedFloor * prm.r_min,
                                max_move_sub, workers, scratch_, held_);
     for (uint8_t why : held_)
