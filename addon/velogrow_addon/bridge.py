@@ -415,6 +415,20 @@ def mesh_arrays(context, src):
     return v, f.reshape(-1, 3)
 
 
+#: Per seed kind: area in (size)^2, and area per point in spacings squared, measured on the
+#: seeds at 20-80 spacings across (a 2 m sphere at 5 cm holds 10,892 points; the disc's
+#: constructor samples more finely).
+SEED_AREA = {'SPHERE': (np.pi, 0.46), 'DISC': (np.pi / 4.0, 0.35), 'PLANE': (1.0, 0.47)}
+
+
+def estimate_points(kind, size, spacing):
+    """About how many points a seed of this kind, size and spacing starts with (None: unknown)."""
+    if kind not in SEED_AREA or not (spacing > 0.0) or not (size > 0.0):
+        return None
+    shape, per_point = SEED_AREA[kind]
+    return shape * (size / spacing) ** 2 / per_point
+
+
 def seed_surface(kind, size, spacing, context=None, source=None):
     """(surface, matrix_world) of a new seed; size and spacing in world units."""
     vg = native.load()

@@ -16,6 +16,14 @@ def _growth(context):
     return obj if bridge.is_growth(obj) else None
 
 
+def _round_count(n):
+    """3 significant figures, grouped: 10,900."""
+    if n < 1000:
+        return f"{n:.0f}"
+    digits = len(str(int(n))) - 3
+    return f"{round(n, -digits):,.0f}"
+
+
 class VELOGROW_PT_create(_GrowPanel, bpy.types.Panel):
     bl_label = "Create"
     bl_idname = "VELOGROW_PT_create"
@@ -33,6 +41,15 @@ class VELOGROW_PT_create(_GrowPanel, bpy.types.Panel):
             col.prop(st, "seed_size")
         col.prop(st, "spacing_fraction", text="Spacing (of size)")
         col.prop(st, "spacing", text="Spacing (absolute)")
+        spacing = st.spacing if st.spacing > 0.0 else st.seed_size * st.spacing_fraction
+        est = bridge.estimate_points(st.seed_kind, st.seed_size, spacing)
+        if est is not None:
+            length = bpy.utils.units.to_string(context.scene.unit_settings.system, 'LENGTH',
+                                               spacing, precision=3)
+            col.label(text=f"{length}, ≈ {_round_count(est)} points",
+                      icon='ERROR' if est > 2e6 else 'NONE')
+        elif st.spacing <= 0.0:
+            col.label(text=f"spacing {st.spacing_fraction:.4g} of the mesh's size")
         op = layout.operator("velogrow.new_growth", icon='ADD')
         op.seed, op.size = st.seed_kind, st.seed_size
         op.spacing = st.spacing

@@ -48,6 +48,9 @@ def test_seed_objects_stream_every_point(clean_scene, addon, seed):
     s = sess.surface
     assert len(obj.data.vertices) == s.num_points > 500
     assert_streamed(addon, obj)
+    # The Create panel's estimate of the point count.
+    est = addon.bridge.estimate_points(seed, 2.0, 0.05)
+    assert est == pytest.approx(s.num_points, rel=0.15)
     # A 2 m seed grows at a 5 cm spacing (a fortieth of its size).
     assert obj.scale[0] == pytest.approx(0.05)
     w = world_positions(obj)
