@@ -357,7 +357,21 @@ def streamed_positions(obj):
 # --- limiting an operator --------------------------------------------------------------
 
 
-def limit_mask(obj, s, limit, group=""):
+def channel_mask(s, name, label=1):
+    """Points a surface channel marks: an int channel equal to label, a float one above 0.5."""
+    kinds = s.channels
+    if name not in kinds:
+        have = ", ".join(sorted(kinds)) or "none yet (Voronoi, recipes and Store as Channel make them)"
+        raise SessionError(f"the surface has no channel '{name}'; its channels: {have}")
+    values = np.asarray(s.channel(name))
+    mask = values == label if kinds[name] == "int32" else values > 0.5
+    if not mask.any():
+        what = f"= {label}" if kinds[name] == "int32" else "above 0.5"
+        raise SessionError(f"no point has channel '{name}' {what}")
+    return mask
+
+
+def limit_mask(obj, s, limit, group="", channel="", label=1):
     """None (all points) or a bool mask from the selection or a vertex group.
 
     The vertex mesh has one vertex per point in point order while the counts
@@ -371,6 +385,8 @@ def limit_mask(obj, s, limit, group=""):
     if len(me.vertices) != n:
         raise SessionError("the mesh and the surface disagree on the point count; "
                            "step once and try again")
+    if limit == 'CHANNEL':
+        return channel_mask(s, channel, label)
     if limit == 'SELECTION':
         sel = np.zeros(n, dtype=bool)
         me.vertices.foreach_get("select", sel)

@@ -27,6 +27,9 @@ class _ShapeOperator(_Guarded):
     limit: EnumProperty(name="Limit", items=LIMITS + [('PANEL', "Panel", "The panel's setting")],
                         default='PANEL')
     vertex_group: StringProperty(name="Vertex Group", default="")
+    channel: StringProperty(name="Channel", default="")
+    channel_label: IntProperty(name="Label", default=-1,
+                               description="Label of an int channel; -1: the panel's")
 
     def run(self, context):
         obj = active_growth(context)
@@ -36,7 +39,9 @@ class _ShapeOperator(_Guarded):
         st = context.scene.velogrow
         limit = st.limit if self.limit == 'PANEL' else self.limit
         group = self.vertex_group or st.vertex_group
-        mask = bridge.limit_mask(obj, s, limit, group)
+        channel = self.channel or st.channel
+        label = self.channel_label if self.channel_label >= 0 else st.channel_label
+        mask = bridge.limit_mask(obj, s, limit, group, channel, label)
         text = self.apply(context, obj, s, mask)
         if sess.program.kind == "recipe":
             sess.touched = True
@@ -174,6 +179,29 @@ class VELOGROW_OT_roughen(_ShapeOperator, bpy.types.Operator):
         native.vg.ops.roughen(s, self.regions, self.multiplier, self.height, self.octaves,
                               seed=self.seed, mask=mask)
         return f"roughen {self.regions} regions"
+
+
+class VELOGROW_OT_store_channel(_ShapeOperator, bpy.types.Operator):
+    """Store the limited points (the selection, a vertex group) as an int channel of the
+    surface (1 inside, 0 outside): unlike a vertex group, it follows the points as the
+    surface grows and resamples, and is saved with the growth"""
+    bl_idname = "velogrow.store_channel"
+    bl_label = "Store as Channel"
+    name: StringProperty(name="Name", default="region_mark")
+
+    def apply(self, context, obj, s, mask):
+        name = self.name.strip()
+        if not name:
+            raise SessionError("give the channel a name")
+        kinds = s.channels
+        if kinds.get(name, "int32") != "int32":
+            raise SessionError(f"'{name}' is a float channel; pick another name")
+        values = np.zeros(s.num_points, dtype=np.int32)
+        values[np.ones(s.num_points, dtype=bool) if mask is None else mask] = 1
+        s.set_channel(name, values)
+        st = context.scene.velogrow
+        st.channel, st.channel_label = name, 1
+        return f"channel '{name}': {int(values.sum()):,} points"
 
 
 class VELOGROW_OT_voronoi(_ShapeOperator, bpy.types.Operator):
@@ -493,6 +521,7 @@ class VELOGROW_OT_branch_net(_Located, _ShapeOperator, bpy.types.Operator):
 
 
 CLASSES = (VELOGROW_OT_inflate, VELOGROW_OT_pull, VELOGROW_OT_gaussian, VELOGROW_OT_gravity,
-           VELOGROW_OT_twist, VELOGROW_OT_roughen, VELOGROW_OT_voronoi, VELOGROW_OT_erase,
+           VELOGROW_OT_twist, VELOGROW_OT_roughen, VELOGROW_OT_voronoi, VELOGROW_OT_store_channel,
+           VELOGROW_OT_erase,
            VELOGROW_OT_paint, VELOGROW_OT_thorn, VELOGROW_OT_crater, VELOGROW_OT_crack,
            VELOGROW_OT_branch_net)

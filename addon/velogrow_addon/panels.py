@@ -142,6 +142,17 @@ class VELOGROW_PT_operators(_GrowPanel, bpy.types.Panel):
         col.prop(st, "limit")
         if st.limit == 'GROUP':
             col.prop_search(st, "vertex_group", obj, "vertex_groups", text="Group")
+        elif st.limit == 'CHANNEL':
+            row = col.row(align=True)
+            row.prop(st, "channel", text="")
+            row.prop(st, "channel_label")
+            try:
+                names = sorted(bridge.session_for(obj).surface.channels)
+            except Exception:  # a panel never raises
+                names = []
+            col.label(text="Channels: " + (", ".join(names) if names else "none yet"))
+        if st.limit in ('SELECTION', 'GROUP'):
+            col.operator("velogrow.store_channel")
         col = layout.column(align=True)
         col.prop(st, "speed")
         row = col.row(align=True)

@@ -9,7 +9,10 @@ from . import bridge, native
 
 LIMITS = [('ALL', "All Points", "Apply to every point"),
           ('SELECTION', "Selection", "Apply to the points selected in Edit Mode"),
-          ('GROUP', "Vertex Group", "Apply to the points of a vertex group")]
+          ('GROUP', "Vertex Group", "Apply to the points of a vertex group"),
+          ('CHANNEL', "Surface Channel", "Apply to the points a channel of the surface marks: "
+           "an int channel equal to the label (Voronoi regions, recipe labels, Store as "
+           "Channel), a float channel above 0.5. Channels follow the points as they grow")]
 
 
 def _display_changed(self, context):
@@ -120,6 +123,10 @@ class VELOGROW_PG_settings(bpy.types.PropertyGroup):
     # operator settings shared by the panel's buttons (remembered per scene)
     limit: EnumProperty(name="Limit", items=LIMITS, default='ALL')
     vertex_group: StringProperty(name="Vertex Group", default="")
+    channel: StringProperty(name="Channel", default="",
+                            description="A channel of the surface (Limit: Surface Channel)")
+    channel_label: IntProperty(name="Label", default=1,
+                               description="The value an int channel must have")
     speed: FloatProperty(name="Speed", default=1.0, soft_min=-5.0, soft_max=5.0)
     direction_mode: EnumProperty(name="Direction", items=[
         ('AXIS', "Axis", "A fixed direction"), ('VIEW', "View", "Away from the viewer"),

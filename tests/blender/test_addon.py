@@ -235,6 +235,46 @@ def test_operators_limited_to_the_selection_or_a_vertex_group(clean_scene, addon
         bpy.ops.velogrow.inflate(limit='SELECTION')
 
 
+def test_a_stored_channel_follows_the_growth_and_limits_operators(clean_scene, addon):
+    obj, sess = growth(addon, "SPHERE", size=2.0, spacing=0.1)
+    s = sess.surface
+    cap = s.positions[:, 2] > 0.6 * s.positions[:, 2].max()
+    obj.data.vertices.foreach_set("select", cap)
+    assert bpy.ops.velogrow.store_channel(name="cap", limit='SELECTION') == {'FINISHED'}
+    assert s.channels["cap"] == "int32" and int(s.channel("cap").sum()) == cap.sum()
+    n_cap = int(cap.sum())
+    bpy.ops.velogrow.inflate(speed=3.0, limit='ALL')
+    obj.velogrow.steps_per_tick = 3
+    n0 = s.num_points
+    for _ in range(4):
+        assert addon.tick.tick(obj, wait=True).state == 'STEPPED'
+    s = sess.surface
+    assert s.num_points > 1.3 * n0
+    marked = s.channel("cap") == 1
+    assert marked.sum() > 1.3 * n_cap  # spawned points inherit the mark: the region grows
+    # Still the top of the sphere: every marked point is above every unmarked one's median.
+    assert s.positions[marked, 2].min() > np.median(s.positions[~marked, 2])
+    bpy.ops.velogrow.erase()
+    assert bpy.ops.velogrow.inflate(speed=1.0, limit='CHANNEL', channel="cap",
+                                    channel_label=1) == {'FINISHED'}
+    moving = np.linalg.norm(s.velocities, axis=1) > 0
+    np.testing.assert_array_equal(moving, marked)
+    # Voronoi labels select one region.
+    bpy.ops.velogrow.voronoi(regions=4, limit='ALL')
+    bpy.ops.velogrow.erase()
+    bpy.ops.velogrow.inflate(speed=1.0, limit='CHANNEL', channel="region", channel_label=3)
+    moving = np.linalg.norm(s.velocities, axis=1) > 0
+    np.testing.assert_array_equal(moving, s.channel("region") == 3)
+    # The channel is saved with the growth.
+    addon.bridge.save_state(obj, sess)
+    assert "cap" in addon.native.vg.Surface.from_bytes(addon.bridge.stored_state(obj)).channels
+    # Unknown channels and empty labels are reports naming what exists.
+    with pytest.raises(RuntimeError, match="no channel 'nope'.*cap, region"):
+        bpy.ops.velogrow.inflate(limit='CHANNEL', channel="nope")
+    with pytest.raises(RuntimeError, match="(?i)no point has channel 'region' = 99"):
+        bpy.ops.velogrow.inflate(limit='CHANNEL', channel="region", channel_label=99)
+
+
 def test_operators_need_a_growth_object(clean_scene, addon):
     bpy.ops.mesh.primitive_cube_add()
     with pytest.raises(RuntimeError, match="(?i)select a growth object"):
