@@ -147,7 +147,9 @@ class VELOGROW_PT_operators(_GrowPanel, bpy.types.Panel):
             row.prop(st, "channel", text="")
             row.prop(st, "channel_label")
             try:
-                names = sorted(bridge.session_for(obj).surface.channels)
+                # Dotted names are operators' own state (thorn1.dvx ...).
+                names = sorted(n for n in bridge.session_for(obj).surface.channels
+                               if "." not in n)
             except Exception:  # a panel never raises
                 names = []
             col.label(text="Channels: " + (", ".join(names) if names else "none yet"))
