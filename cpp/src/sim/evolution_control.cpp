@@ -97,13 +97,12 @@ int64_t controlled_move(Surface &s, std::span<const glm::vec3> disp, const glm::
     auto &g = scratch.gathers[static_cast<std::size_t>(w)];
     int m = 0; // gathered candidates of cur_cell
     // Gathers, structure of arrays, every point that could come within
-    // reach of a point of cur_cell: those within reach + 2 max_move of the
-    // cell's points (a point moves at most max_move, and so does q from p).
-    // Only candidates within reach + max_move of the box of the cell's
-    // destinations can pass the first test of the fast path (|o - q| <
-    // reach + max_move for a destination q in that box), so cells beyond it
-    // are left out (with a margin for rounding). The cells of a z column of
-    // one brick are consecutive, so their points are copied as one run.
+    // reach of a point of cur_cell as both move: only points within reach +
+    // max_move of a destination q can pass the first test of the fast path
+    // (|o - q| < reach + max_move), so cells whose points all lie further
+    // from the box of the cell's destinations are left out (with a margin
+    // for rounding). The cells of a z column of one brick are consecutive,
+    // so their points are copied as one run.
     const auto &cols = grid.columns();
     auto gather = [&](EvolutionScratch::Gather &gb, int32_t *cells) {
       const SpatialHash::Box &own = grid.dest_box(cur_cell);
