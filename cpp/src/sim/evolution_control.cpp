@@ -18,9 +18,15 @@ namespace {
 // and the baseline one give the same result.
 constexpr float kMargin = 1.0001f;
 constexpr float kFarAway = 1e18f; // its square is still finite
-__attribute__((target_clones("avx2", "default"))) int32_t
-flag_candidates(EvolutionScratch::Gather &g, int count, glm::vec3 q, glm::vec3 p, float far2m,
-                float reach2m) {
+// Function clones need x86-64 and the loader's ifunc support (glibc); other
+// targets build the plain loop.
+#if defined(__x86_64__) && defined(__gnu_linux__)
+#define VELOGROW_AVX2_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define VELOGROW_AVX2_CLONES
+#endif
+VELOGROW_AVX2_CLONES int32_t flag_candidates(EvolutionScratch::Gather &g, int count, glm::vec3 q,
+                                             glm::vec3 p, float far2m, float reach2m) {
   const float qx = q.x, qy = q.y, qz = q.z, px = p.x, py = p.y, pz = p.z;
   const float *__restrict gx = g.x.data(), *__restrict gy = g.y.data(), *__restrict gz = g.z.data(),
                           *__restrict gx2 = g.x2.data(), *__restrict gy2 = g.y2.data(),
