@@ -64,6 +64,7 @@ int64_t controlled_move(Surface &s, std::span<const glm::vec3> disp, const glm::
   // Margins of the fast path's conservative tests.
   const float far2m = far2 * kMargin;
   const float reach2m = reach * reach * kMargin;
+  const float reach_cull2 = reach * reach * 1.001f;
   const float gather_r = reach + 2.0f * max_move;
   // The gather reads the 3 x 3 x 3 cells around a cell: complete only when
   // cells are wider than the gather radius (they are unless a cell size was
@@ -136,9 +137,13 @@ int64_t controlled_move(Surface &s, std::span<const glm::vec3> disp, const glm::
         const int32_t c = cells[t];
         if (c < 0)
           continue;
-        const SpatialHash::Box &bx = grid.cell_box(c);
-        const glm::vec3 gap = glm::max(glm::max(bx.lo - own.hi, own.lo - bx.hi), glm::vec3(0.0f));
-        if (glm::dot(gap, gap) > cull2)
+        // A candidate can hold a move only if it, or where it is going,
+        // comes within reach of the destination: cull against the union of
+        // the cell's positions and destinations.
+        const SpatialHash::Box &bp = grid.cell_box(c), &bd = grid.dest_box(c);
+        const glm::vec3 lo = glm::min(bp.lo, bd.lo), hi = glm::max(bp.hi, bd.hi);
+        const glm::vec3 gap = glm::max(glm::max(lo - own.hi, own.lo - hi), glm::vec3(0.0f));
+        if (glm::dot(gap, gap) > reach_cull2)
           continue;
         const int32_t k0 = grid.cell_begin(c), k1 = grid.cell_begin(c + 1);
         if (k0 != run1) {
