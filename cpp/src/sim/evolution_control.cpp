@@ -103,13 +103,13 @@ int64_t controlled_move(Surface &s, std::span<const glm::vec3> disp, const glm::
     SpatialHash::AroundCache bricks;
     auto &g = scratch.gathers[static_cast<std::size_t>(w)];
     int m = 0; // gathered candidates of cur_cell
-    // Gathers, structure of arrays, every point that could come within
-    // reach of a point of cur_cell as both move: only points within reach +
-    // max_move of a destination q can pass the first test of the fast path
-    // (|o - q| < reach + max_move), so cells whose points all lie further
-    // from the box of the cell's destinations are left out (with a margin
-    // for rounding). The cells of a z column of one brick are consecutive,
-    // so their points are copied as one run.
+    // Gathers, structure of arrays, every point that could hold a move of
+    // a point of cur_cell: judge holds only a point o that is, or is going
+    // to be, within reach of the destination q, so cells whose points and
+    // destinations all lie further than reach from the box of cur_cell's
+    // destinations are left out (with a margin for rounding). The cells of
+    // a z column of one brick are consecutive, so their points are copied
+    // as one run.
     const auto &cols = grid.columns();
     auto gather = [&](EvolutionScratch::Gather &gb, int32_t *cells) {
       const SpatialHash::Box &own = grid.dest_box(cur_cell);
