@@ -242,8 +242,10 @@ CollapseVeto collapse_edge(Surface &s, int32_t i, int32_t j, float stretch) {
   return CollapseVeto::None;
 }
 
-bool flip_improves_valence(const Surface &s, int32_t i, int32_t j) {
-  const int32_t a = s.left_of(i, j), b = s.right_of(i, j);
+namespace {
+// Whether flipping (i, j) brings the valences of i, j and the opposite
+// vertices a, b closer to the regular ones.
+bool improves_valence(const Surface &s, int32_t i, int32_t j, int32_t a, int32_t b) {
   if (a < 0 || b < 0)
     return false;
   auto dev = [&](int32_t v, int delta) {
@@ -253,6 +255,11 @@ bool flip_improves_valence(const Surface &s, int32_t i, int32_t j) {
   const int before = dev(i, 0) + dev(j, 0) + dev(a, 0) + dev(b, 0);
   const int after = dev(i, -1) + dev(j, -1) + dev(a, 1) + dev(b, 1);
   return after < before;
+}
+} // namespace
+
+bool flip_improves_valence(const Surface &s, int32_t i, int32_t j) {
+  return improves_valence(s, i, j, s.left_of(i, j), s.right_of(i, j));
 }
 
 bool flip_edge(Surface &s, int32_t i, int32_t j) {
@@ -336,10 +343,22 @@ void flip_around(Surface &s, std::vector<int32_t> &touched, StepStats &stats) {
       const auto r = s.ring(v);
       const int n = static_cast<int>(r.size());
       std::copy(r.begin(), r.end(), copy);
-      for (int k = 0; k < n; ++k)
-        if (s.has_edge(v, copy[k]) && flip_improves_valence(s, v, copy[k]) &&
-            flip_edge(s, v, copy[k]))
+      for (int k = 0; k < n; ++k) {
+        // The opposite vertices from v's own ring (it is consistently
+        // oriented: the vertex before w closes the triangle on the right of
+        // v->w), instead of searching both rings.
+        const int32_t w = copy[k];
+        const int at = s.find_in_ring(v, w);
+        if (at < 0)
+          continue;
+        const auto rv = s.ring(v);
+        const int m = static_cast<int>(rv.size());
+        const bool bnd = s.is_boundary(v);
+        const int32_t a = at + 1 < m ? rv[at + 1] : bnd ? -1 : rv[0];
+        const int32_t b = at > 0 ? rv[at - 1] : bnd ? -1 : rv[m - 1];
+        if (improves_valence(s, v, w, a, b) && flip_edge(s, v, w))
           ++flips;
+      }
     }
     stats.flipped += flips;
     if (flips == 0)
