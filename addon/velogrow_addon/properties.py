@@ -9,8 +9,9 @@ from . import bridge, native
 
 LIMITS = [('ALL', "All Points", "Apply to every point"),
           ('SELECTION', "Selection", "Apply to the points selected in Edit Mode"),
-          ('GROUP', "Vertex Group", "Apply to the points of a vertex group (lost when the growth rebuilds the mesh: "
-           "new points, edges or surface shown; Store as Channel keeps it through growth)"),
+          ('GROUP', "Vertex Group", "Apply to the points of a vertex group (lost when the "
+           "growth rebuilds the mesh: new points, edges or surface shown; Store as Channel "
+           "keeps it through growth)"),
           ('CHANNEL', "Surface Channel", "Apply to the points a channel of the surface marks: "
            "an int channel equal to the label (Voronoi regions, recipe labels, Store as "
            "Channel), a float channel above 0.5. Channels follow the points as they grow")]
