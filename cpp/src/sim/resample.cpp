@@ -330,6 +330,19 @@ void collect_edges(const Surface &s, std::vector<EdgeLen> &shorts, std::vector<E
   }
 }
 
+// Sorts edges shortest first (or longest first), ties by (i, j), and drops
+// repeats of an edge (equal edges have equal lengths, so they are adjacent).
+void sort_unique(std::vector<EdgeLen> &edges, bool longest_first) {
+  std::sort(edges.begin(), edges.end(), [longest_first](const EdgeLen &x, const EdgeLen &y) {
+    return longest_first ? std::tie(y.len2, x.i, x.j) < std::tie(x.len2, y.i, y.j)
+                         : std::tie(x.len2, x.i, x.j) < std::tie(y.len2, y.i, y.j);
+  });
+  edges.erase(
+      std::unique(edges.begin(), edges.end(),
+                  [](const EdgeLen &x, const EdgeLen &y) { return x.i == y.i && x.j == y.j; }),
+      edges.end());
+}
+
 void flip_around(Surface &s, std::vector<int32_t> &touched, StepStats &stats) {
   std::sort(touched.begin(), touched.end());
   touched.erase(std::unique(touched.begin(), touched.end()), touched.end());
@@ -554,13 +567,7 @@ void fuse_pass(Surface &s, float stretch, std::vector<int32_t> &touched, StepSta
     }
     if (edges.empty())
       break;
-    std::sort(edges.begin(), edges.end(), [](const EdgeLen &x, const EdgeLen &y) {
-      return std::tie(x.len2, x.i, x.j) < std::tie(y.len2, y.i, y.j);
-    });
-    edges.erase(
-        std::unique(edges.begin(), edges.end(),
-                    [](const EdgeLen &x, const EdgeLen &y) { return x.i == y.i && x.j == y.j; }),
-        edges.end());
+    sort_unique(edges, false);
     const std::size_t mark = touched.size();
     for (const auto &e : edges) {
       if (s.is_dead(e.i) || s.is_dead(e.j) || !s.has_edge(e.i, e.j))
@@ -655,10 +662,11 @@ void resample(Surface &s, StepStats &stats) {
   bool full = true;
   for (int round = 0; round < 32; ++round) {
     edges.clear();
+    // The long edges of v (both ways; duplicates go after sorting).
     auto consider = [&](int32_t v) {
       for (int32_t w : s.ring(v)) {
         const float l2 = length2(P[v] - P[w]);
-        if (l2 > rmax2 && (!full || v < w))
+        if (l2 > rmax2)
           edges.push_back({l2, std::min(v, w), std::max(v, w)});
       }
     };
@@ -671,24 +679,14 @@ void resample(Surface &s, StepStats &stats) {
         }
       for (int32_t v : touched)
         if (!s.is_dead(v))
-          for (int32_t w : s.ring(v)) {
-            const float l2 = length2(P[v] - P[w]);
-            if (l2 > rmax2)
-              edges.push_back({l2, std::min(v, w), std::max(v, w)});
-          }
+          consider(v);
     } else {
       for (int32_t v : scan)
         consider(v);
     }
     if (edges.empty())
       break;
-    std::sort(edges.begin(), edges.end(), [](const EdgeLen &x, const EdgeLen &y) {
-      return std::tie(y.len2, x.i, x.j) < std::tie(x.len2, y.i, y.j);
-    });
-    edges.erase(
-        std::unique(edges.begin(), edges.end(),
-                    [](const EdgeLen &x, const EdgeLen &y) { return x.i == y.i && x.j == y.j; }),
-        edges.end());
+    sort_unique(edges, true);
     scan.clear();
     for (const auto &e : edges) {
       if (!s.has_edge(e.i, e.j))

@@ -153,7 +153,7 @@ StepStats StepWorkspace::advance(Surface &s) {
       long_edges_.assign(static_cast<std::size_t>(workers), {});
     parallel_for(n, workers, [&](int64_t b, int64_t e, int w) {
       float wmax = 0.0f; // a local: workers' slots share a cache line
-      auto &longs = long_edges_[first ? static_cast<std::size_t>(w) : 0];
+      std::vector<double> *longs = first ? &long_edges_[static_cast<std::size_t>(w)] : nullptr;
       for (int64_t ii = b; ii < e; ++ii) {
         const auto i = static_cast<int32_t>(ii);
         glm::vec3 d = Vs[i] * h;
@@ -165,10 +165,10 @@ StepStats StepWorkspace::advance(Surface &s) {
           const glm::vec3 e = P[w] - P[i];
           const float l2 = glm::dot(e, e);
           shortest2 = std::min(shortest2, l2);
-          if (first && static_cast<double>(l2) > pre2 && i < w) {
+          if (longs && static_cast<double>(l2) > pre2 && i < w) {
             const double l = std::sqrt(static_cast<double>(l2));
             if (l > rmax)
-              longs.push_back(l);
+              longs->push_back(l);
           }
         }
         // Tangential relaxation rides along with motion, so it is checked by
