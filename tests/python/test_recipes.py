@@ -70,9 +70,8 @@ def clusters(s, mask, min_points=5):
     return int(np.sum(counts >= min_points))
 
 
-def roughness(s, mask=None):
-    """Mean length of the umbrella Laplacian (point minus the mean of its
-    neighbours): near zero on a smooth surface at this spacing, larger on bumps."""
+def umbrella(s):
+    """(N, 3) umbrella Laplacian: each point minus the mean of its neighbours."""
     p = s.positions.astype(np.float64)
     e = s.edges
     acc = np.zeros_like(p)
@@ -81,7 +80,13 @@ def roughness(s, mask=None):
     np.add.at(acc, e[:, 1], p[e[:, 0]])
     np.add.at(deg, e[:, 0], 1)
     np.add.at(deg, e[:, 1], 1)
-    lap = np.linalg.norm(p - acc / deg[:, None], axis=1)
+    return p - acc / deg[:, None]
+
+
+def roughness(s, mask=None):
+    """Mean length of the umbrella Laplacian (point minus the mean of its
+    neighbours): near zero on a smooth surface at this spacing, larger on bumps."""
+    lap = np.linalg.norm(umbrella(s), axis=1)
     return float(lap[mask].mean() if mask is not None else lap.mean())
 
 
@@ -465,15 +470,7 @@ def relief(s, prefix):
     """How far a cap's Voronoi borders stand above their regions' interiors:
     the mean height of a point above its neighbours' centroid along its
     normal, on the borders minus inside the regions."""
-    p = s.positions.astype(np.float64)
-    e = s.edges
-    acc = np.zeros_like(p)
-    deg = np.zeros(len(p))
-    np.add.at(acc, e[:, 0], p[e[:, 1]])
-    np.add.at(acc, e[:, 1], p[e[:, 0]])
-    np.add.at(deg, e[:, 0], 1)
-    np.add.at(deg, e[:, 1], 1)
-    h = np.sum((p - acc / deg[:, None]) * s.normals, axis=1)
+    h = np.sum(umbrella(s) * s.normals, axis=1)
     border = s.channel(f"{prefix}_border").astype(bool)
     region = s.channel(f"{prefix}_region") > 0
     return h[region & border].mean() - h[region & ~border].mean()
