@@ -1,55 +1,26 @@
 #include "velogrow/sim/evolution_control.hpp"
 
 #include <algorithm>
+#include <bit>
 
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>
 
+#include "velogrow/sim/candidate_filter.hpp"
 #include "velogrow/sim/parallel.hpp"
 
 namespace velogrow {
 
 namespace {
 
-// The fast path's branch-free pre-filter: flags the gathered candidates that
-// could hold a move from p to q (the tests of judge in controlled_move, with
-// a margin for rounding), returns whether any is flagged. It decides nothing
-// by itself, so the AVX2 build (picked at load time where the CPU has it)
-// and the baseline one give the same result.
-constexpr float kMargin = 1.0001f;
 constexpr float kFarAway = 1e18f; // its square is still finite
-// Function clones need x86-64 and the loader's ifunc support (glibc); other
-// targets build the plain loop.
-#if defined(__x86_64__) && defined(__gnu_linux__)
-#define VELOGROW_AVX2_CLONES __attribute__((target_clones("avx2", "default")))
-#else
-#define VELOGROW_AVX2_CLONES
-#endif
-VELOGROW_AVX2_CLONES int32_t flag_candidates(EvolutionScratch::Gather &g, int count, glm::vec3 q,
-                                             glm::vec3 p, float far2m, float reach2m) {
-  const float qx = q.x, qy = q.y, qz = q.z, px = p.x, py = p.y, pz = p.z;
-  const float *__restrict gx = g.x.data(), *__restrict gy = g.y.data(), *__restrict gz = g.z.data(),
-                          *__restrict gx2 = g.x2.data(), *__restrict gy2 = g.y2.data(),
-                          *__restrict gz2 = g.z2.data();
-  int32_t *__restrict flag = g.flag.data();
-  int32_t any = 0;
-  // count is a multiple of 8 (the gather pads with far points), so the
-  // vector loop needs no scalar tail.
-  count &= ~7;
-  for (int k = 0; k < count; ++k) {
-    const float ax = gx[k] - qx, ay = gy[k] - qy, az = gz[k] - qz;
-    const float bx = gx2[k] - qx, by = gy2[k] - qy, bz = gz2[k] - qz;
-    const float cx0 = gx[k] - px, cy0 = gy[k] - py, cz0 = gz[k] - pz;
-    const float now2 = ax * ax + ay * ay + az * az;
-    const float next2 = bx * bx + by * by + bz * bz;
-    const float old2 = cx0 * cx0 + cy0 * cy0 + cz0 * cz0;
-    const float near2 = std::min(now2, next2);
-    const int32_t hit = static_cast<int32_t>(now2 < far2m) & static_cast<int32_t>(near2 < reach2m) &
-                        static_cast<int32_t>(near2 < old2 * kMargin);
-    flag[k] = hit;
-    any |= hit;
-  }
-  return any;
+
+// The gather culls its cells against the box of a cell's destinations, so
+// it is complete only for a destination inside that box (the retry without
+// relaxation may leave it).
+bool inside(const SpatialHash::Box &b, glm::vec3 q) {
+  return q.x >= b.lo.x && q.y >= b.lo.y && q.z >= b.lo.z && q.x <= b.hi.x && q.y <= b.hi.y &&
+         q.z <= b.hi.z;
 }
 
 } // namespace
@@ -62,14 +33,14 @@ int64_t controlled_move(Surface &s, std::span<const glm::vec3> disp, const glm::
   const float far2 = radius * radius;
   const float cull2 = far2 * 1.001f;
   // Margins of the fast path's conservative tests.
-  const float far2m = far2 * kMargin;
-  const float reach2m = reach * reach * kMargin;
+  const float reach2m = reach * reach * kCandidateMargin;
   const float reach_cull2 = reach * reach * 1.001f;
   const float gather_r = reach + 2.0f * max_move;
   // The gather reads the 3 x 3 x 3 cells around a cell: complete only when
   // cells are wider than the gather radius (they are unless a cell size was
   // set below it, or relaxation moved a point further than reach).
   const bool fast = gather_r * 1.001f < grid.cell_size();
+  const CandidateFilter filter = pick_candidate_filter();
   const int32_t n = s.num_points();
   const glm::vec3 *Pp = s.positions().data();
   const glm::vec3 *Np = s.normals().data();
@@ -153,14 +124,14 @@ int64_t controlled_move(Surface &s, std::span<const glm::vec3> disp, const glm::
         run1 = k1;
       }
       flush();
-      // Pad to a multiple of 8 with points too far to be flagged.
-      gb.reserve(static_cast<std::size_t>(count + 8));
-      for (int k = count; k % 8 != 0; ++k) {
+      // Pad to a multiple of kCandidatePad with points too far to be flagged.
+      gb.reserve(static_cast<std::size_t>(count + kCandidatePad));
+      for (int k = count; k % kCandidatePad != 0; ++k) {
         const auto u = static_cast<std::size_t>(k);
         gb.x[u] = gb.y[u] = gb.z[u] = gb.x2[u] = gb.y2[u] = gb.z2[u] = kFarAway;
         gb.entry[u] = -1;
       }
-      return (count + 7) & ~7;
+      return (count + kCandidatePad - 1) / kCandidatePad * kCandidatePad;
     };
     for (int64_t kk = b; kk < e; ++kk) {
       const SpatialHash::Entry &me = entries[static_cast<std::size_t>(kk)];
@@ -266,16 +237,19 @@ int64_t controlled_move(Surface &s, std::span<const glm::vec3> disp, const glm::
         // hold i (the test of judge below with a margin for rounding); judge
         // only those. Only when one of them holds i is the exact query run,
         // which decides (and in its order, names the reason).
-        if (fast) {
-          const int32_t any = flag_candidates(g, m, q, p, far2m, reach2m);
-          if (!any)
+        if (fast && inside(grid.dest_box(cur_cell), q)) {
+          const CandidateQuery args{g.x.data(),  g.y.data(), g.z.data(), g.x2.data(), g.y2.data(),
+                                    g.z2.data(), m,          q,          p,           reach2m};
+          if (!filter(args, g.bits.data()))
             return true;
           bool clear = true;
-          const int32_t *flag = g.flag.data();
-          for (int k = 0; k < m && clear; ++k)
-            if (flag[k])
+          for (int w = 0; w < (m + 63) / 64 && clear; ++w)
+            for (uint64_t bits = g.bits[static_cast<std::size_t>(w)]; bits && clear;
+                 bits &= bits - 1) {
+              const int k = w * 64 + std::countr_zero(bits);
               clear =
                   judge(entries[static_cast<std::size_t>(g.entry[static_cast<std::size_t>(k)])]);
+            }
           if (clear)
             return true;
           why = 0;

@@ -50,10 +50,12 @@ namespace velogrow {
 /// the destinations, the fix-up worklist), kept across calls.
 struct EvolutionScratch {
   /// Candidates around one cell, structure of arrays: position, position
-  /// after the move, entry in the grid; flag is per-query scratch.
+  /// after the move, entry in the grid; bits (one per candidate) is
+  /// per-query scratch.
   struct Gather {
     std::vector<float> x, y, z, x2, y2, z2;
-    std::vector<int32_t> entry, flag;
+    std::vector<int32_t> entry;
+    std::vector<uint64_t> bits;
     void reserve(std::size_t n) {
       if (x.size() >= n)
         return;
@@ -61,7 +63,7 @@ struct EvolutionScratch {
       for (auto *v : {&x, &y, &z, &x2, &y2, &z2})
         v->resize(cap);
       entry.resize(cap);
-      flag.resize(cap);
+      bits.resize(cap / 64 + 1);
     }
   };
   std::vector<Gather> gathers;
