@@ -75,8 +75,13 @@ void StepWorkspace::recompute_normals(Surface &s, int workers) {
       const int faces = s.is_boundary(i) ? v - 1 : v;
       glm::vec3 acc(0.0f);
       const glm::vec3 p = P[i];
-      for (int f = 0; f < faces; ++f)
-        acc += glm::cross(P[r[f]] - p, P[r[f + 1 == v ? 0 : f + 1]] - p);
+      // The second corner of one triangle is the first of the next.
+      glm::vec3 a = faces > 0 ? P[r[0]] - p : glm::vec3(0.0f);
+      for (int f = 0; f < faces; ++f) {
+        const glm::vec3 c = P[r[f + 1 == v ? 0 : f + 1]] - p;
+        acc += glm::cross(a, c);
+        a = c;
+      }
       const float l = glm::length(acc);
       if (l > 1e-20f)
         N[i] = acc / l;
