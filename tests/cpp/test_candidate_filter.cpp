@@ -1,10 +1,14 @@
-// Evolution control's pre-filter: the plain loop and the vector version flag
-// every candidate the exact tests would flag, nothing clearly outside them,
-// at the right bit, for any count.
+// Evolution control's candidate kernels: the plain loops and the vector
+// versions keep (cull) and flag every candidate the exact tests would,
+// nothing clearly outside them, in order, at the right place, for any run
+// length and count.
+#include <cmath>
 #include <cstdint>
+#include <utility>
 #include <random>
 #include <vector>
 
+#include <glm/common.hpp>
 #include <gtest/gtest.h>
 
 #include "velogrow/sim/candidate_filter.hpp"
@@ -85,23 +89,94 @@ void expect_flags_match_exact_tests(CandidateFilter filter, const char *name) {
 } // namespace
 
 TEST(CandidateFilter, PlainLoopFlagsExactlyTheCandidatesOfTheTests) {
-  expect_flags_match_exact_tests(filter_candidates_plain, "plain");
+  expect_flags_match_exact_tests(plain_candidate_kernels().flag, "plain");
 }
 
 TEST(CandidateFilter, VectorVersionFlagsExactlyTheCandidatesOfTheTests) {
-  const CandidateFilter avx2 = avx2_candidate_filter();
+  const CandidateFilter avx2 = avx2_candidate_kernels().flag;
   if (!avx2) {
     // Not an x86-64 build: the plain loop is the only one and is picked.
-    EXPECT_EQ(pick_candidate_filter(), &filter_candidates_plain);
+    EXPECT_EQ(pick_candidate_kernels().flag, plain_candidate_kernels().flag);
     return;
   }
   __builtin_cpu_init();
   if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) {
-    EXPECT_EQ(pick_candidate_filter(), avx2);
+    EXPECT_EQ(pick_candidate_kernels().flag, avx2);
     expect_flags_match_exact_tests(avx2, "avx2");
   } else {
-    EXPECT_EQ(pick_candidate_filter(), &filter_candidates_plain);
+    EXPECT_EQ(pick_candidate_kernels().flag, plain_candidate_kernels().flag);
   }
+}
+
+namespace {
+
+void expect_cull_keeps_exactly_the_near_ones(CandidateCull cull, const char *name) {
+  const glm::vec3 lo(-0.5f, -0.4f, -0.3f), hi(0.6f, 0.5f, 0.4f);
+  const float reach = 0.75f, cull2 = reach * reach * 1.001f;
+  const int n = 200;
+  const Candidates c = scatter(n, glm::vec3(0.0f), 2.0f, 0.4f, 11);
+  // The source columns with the slack vector loads may read.
+  auto padded = [&](const std::vector<float> &v) {
+    std::vector<float> out = v;
+    out.resize(v.size() + kCandidateSlack, 0.0f);
+    return out;
+  };
+  const auto sx = padded(c.x), sy = padded(c.y), sz = padded(c.z), sx2 = padded(c.x2),
+             sy2 = padded(c.y2), sz2 = padded(c.z2);
+  const CandidateColumns src{sx.data(), sy.data(), sz.data(), sx2.data(), sy2.data(), sz2.data()};
+  auto dist2 = [&](float x, float y, float z) {
+    const glm::dvec3 v(x, y, z);
+    const glm::dvec3 g = glm::max(glm::max(glm::dvec3(lo) - v, v - glm::dvec3(hi)), glm::dvec3(0));
+    return g.x * g.x + g.y * g.y + g.z * g.z;
+  };
+  int kept_total = 0;
+  // Runs of every length mod 8, starting anywhere, appended after others.
+  for (auto [k0, k1] : std::vector<std::pair<int, int>>{
+           {0, 0}, {3, 4}, {5, 13}, {17, 40}, {41, 90}, {90, 91}, {100, 163}, {163, 200}}) {
+    const int start = 5; // candidates already gathered
+    const int room = start + (k1 - k0) + kCandidateSlack;
+    std::vector<float> x(room + 8, -7.0f), y = x, z = x, x2 = x, y2 = x, z2 = x;
+    std::vector<int32_t> entry(room + 8, -7);
+    const CandidateArrays out{x.data(),  y.data(),  z.data(),    x2.data(),
+                              y2.data(), z2.data(), entry.data()};
+    const int count = cull(src, k0, k1, lo, hi, cull2, out, start);
+    // Nothing before `start` and nothing past the room is touched.
+    for (int k = 0; k < start; ++k)
+      ASSERT_EQ(entry[static_cast<std::size_t>(k)], -7) << name;
+    for (int k = room; k < room + 8; ++k)
+      ASSERT_EQ(entry[static_cast<std::size_t>(k)], -7) << name << ": wrote past the room";
+    int at = start;
+    for (int k = k0; k < k1; ++k) {
+      const auto u = static_cast<std::size_t>(k);
+      const double d = std::min(dist2(c.x[u], c.y[u], c.z[u]), dist2(c.x2[u], c.y2[u], c.z2[u]));
+      const bool kept = at < count && entry[static_cast<std::size_t>(at)] == k;
+      if (d < reach * reach * 0.999) {
+        EXPECT_TRUE(kept) << name << ": candidate " << k << " at " << std::sqrt(d) << " culled";
+      }
+      if (d > reach * reach * 1.01) {
+        EXPECT_FALSE(kept) << name << ": candidate " << k << " at " << std::sqrt(d) << " kept";
+      }
+      if (kept) {
+        const auto o = static_cast<std::size_t>(at++);
+        EXPECT_EQ(glm::vec3(x[o], y[o], z[o]), glm::vec3(c.x[u], c.y[u], c.z[u])) << name;
+        EXPECT_EQ(glm::vec3(x2[o], y2[o], z2[o]), glm::vec3(c.x2[u], c.y2[u], c.z2[u])) << name;
+      }
+    }
+    EXPECT_EQ(at, count) << name << ": kept entries out of order or invented";
+    kept_total += count - start;
+  }
+  EXPECT_GT(kept_total, 20) << name << ": the scatter should keep some";
+  EXPECT_LT(kept_total, 150) << name << ": the scatter should cull some";
+}
+
+} // namespace
+
+TEST(CandidateFilter, CullKeepsExactlyTheCandidatesNearTheBoxInOrder) {
+  expect_cull_keeps_exactly_the_near_ones(plain_candidate_kernels().cull, "plain");
+  const CandidateKernels avx2 = avx2_candidate_kernels();
+  __builtin_cpu_init();
+  if (avx2.cull && __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma"))
+    expect_cull_keeps_exactly_the_near_ones(avx2.cull, "avx2");
 }
 
 TEST(CandidateFilter, NothingFlaggedWhenEveryCandidateRecedesOrIsFar) {
@@ -116,7 +191,7 @@ TEST(CandidateFilter, NothingFlaggedWhenEveryCandidateRecedesOrIsFar) {
                              y2.data(),       z2.data(),
                              count,           glm::vec3(-0.2f, 0, 0),
                              glm::vec3(0.0f), 0.75f * 0.75f * kCandidateMargin};
-  for (CandidateFilter f : {&filter_candidates_plain, pick_candidate_filter()}) {
+  for (CandidateFilter f : {plain_candidate_kernels().flag, pick_candidate_kernels().flag}) {
     uint64_t bits = ~uint64_t{0};
     EXPECT_FALSE(f(query, &bits));
     EXPECT_EQ(bits, 0u);

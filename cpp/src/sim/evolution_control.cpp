@@ -14,6 +14,7 @@ namespace velogrow {
 namespace {
 
 constexpr float kFarAway = 1e18f; // its square is still finite
+static_assert(SpatialHash::kColumnSlack >= kCandidateSlack);
 
 // The gather culls its cells against the box of a cell's destinations, so
 // it is complete only for a destination inside that box (the retry without
@@ -40,7 +41,7 @@ int64_t controlled_move(Surface &s, std::span<const glm::vec3> disp, const glm::
   // cells are wider than the gather radius (they are unless a cell size was
   // set below it, or relaxation moved a point further than reach).
   const bool fast = gather_r * 1.001f < grid.cell_size();
-  const CandidateFilter filter = pick_candidate_filter();
+  const CandidateKernels kernels = pick_candidate_kernels();
   const int32_t n = s.num_points();
   const glm::vec3 *Pp = s.positions().data();
   const glm::vec3 *Np = s.normals().data();
@@ -78,10 +79,13 @@ int64_t controlled_move(Surface &s, std::span<const glm::vec3> disp, const glm::
     // a point of cur_cell: judge holds only a point o that is, or is going
     // to be, within reach of the destination q, so cells whose points and
     // destinations all lie further than reach from the box of cur_cell's
-    // destinations are left out (with a margin for rounding). The cells of
-    // a z column of one brick are consecutive, so their points are copied
-    // as one run.
+    // destinations are left out (with a margin for rounding), and so is
+    // each remaining point whose position and destination lie that far.
+    // The cells of a z column of one brick are consecutive, so their points
+    // are culled as one run.
     const auto &cols = grid.columns();
+    const CandidateColumns src{cols.x.data(),  cols.y.data(),  cols.z.data(),
+                               cols.x2.data(), cols.y2.data(), cols.z2.data()};
     auto gather = [&](EvolutionScratch::Gather &gb, int32_t *cells) {
       const SpatialHash::Box &own = grid.dest_box(cur_cell);
       grid.around(cur_cell, bricks, cells);
@@ -91,18 +95,11 @@ int64_t controlled_move(Surface &s, std::span<const glm::vec3> disp, const glm::
         const int32_t len = run1 - run0;
         if (len <= 0)
           return;
-        gb.reserve(static_cast<std::size_t>(count + len + 8));
-        const auto from = static_cast<std::ptrdiff_t>(run0);
-        const auto to = static_cast<std::ptrdiff_t>(count);
-        std::copy_n(cols.x.begin() + from, len, gb.x.begin() + to);
-        std::copy_n(cols.y.begin() + from, len, gb.y.begin() + to);
-        std::copy_n(cols.z.begin() + from, len, gb.z.begin() + to);
-        std::copy_n(cols.x2.begin() + from, len, gb.x2.begin() + to);
-        std::copy_n(cols.y2.begin() + from, len, gb.y2.begin() + to);
-        std::copy_n(cols.z2.begin() + from, len, gb.z2.begin() + to);
-        for (int32_t k = 0; k < len; ++k)
-          gb.entry[static_cast<std::size_t>(count + k)] = run0 + k;
-        count += len;
+        gb.reserve(static_cast<std::size_t>(count + len + kCandidateSlack + kCandidatePad));
+        count = kernels.cull(src, run0, run1, own.lo, own.hi, reach_cull2,
+                             {gb.x.data(), gb.y.data(), gb.z.data(), gb.x2.data(), gb.y2.data(),
+                              gb.z2.data(), gb.entry.data()},
+                             count);
       };
       for (int t = 0; t < 27; ++t) {
         const int32_t c = cells[t];
@@ -222,15 +219,24 @@ int64_t controlled_move(Surface &s, std::span<const glm::vec3> disp, const glm::
         // corners are going (judging against the corners' old positions
         // holds points of thin triangles that simply move with their
         // neighbours).
+        // Each corner is read once: the second corner of one triangle is
+        // the first of the next.
+        auto corner = [&](int32_t k, glm::vec3 &now, glm::vec3 &then) {
+          const glm::vec3 c = Pp[k];
+          now = c - p;
+          then = c + disp[static_cast<std::size_t>(k)] - dest;
+        };
+        glm::vec3 a, a2;
+        if (faces > 0)
+          corner(r[0], a, a2);
         for (int k = 0; k < faces; ++k) {
-          const int32_t ka = r[k], kc = r[k + 1 == v ? 0 : k + 1];
-          const glm::vec3 a = Pp[ka], c = Pp[kc];
-          const glm::vec3 a2 = a + disp[static_cast<std::size_t>(ka)],
-                          c2 = c + disp[static_cast<std::size_t>(kc)];
-          if (glm::dot(glm::cross(a - p, c - p), glm::cross(a2 - dest, c2 - dest)) <= 0.0f) {
+          glm::vec3 c, c2;
+          corner(r[k + 1 == v ? 0 : k + 1], c, c2);
+          if (glm::dot(glm::cross(a, c), glm::cross(a2, c2)) <= 0.0f) {
             why = 1;
             return false;
           }
+          a = c, a2 = c2;
         }
         q = dest;
         // Fast path: flag, without branches, the gathered points that could
@@ -240,7 +246,7 @@ int64_t controlled_move(Surface &s, std::span<const glm::vec3> disp, const glm::
         if (fast && inside(grid.dest_box(cur_cell), q)) {
           const CandidateQuery args{g.x.data(),  g.y.data(), g.z.data(), g.x2.data(), g.y2.data(),
                                     g.z2.data(), m,          q,          p,           reach2m};
-          if (!filter(args, g.bits.data()))
+          if (!kernels.flag(args, g.bits.data()))
             return true;
           bool clear = true;
           for (int w = 0; w < (m + 63) / 64 && clear; ++w)

@@ -175,8 +175,9 @@ void SpatialHash::build(std::span<const glm::vec3> positions, std::span<const gl
   }
   boxes_.resize(cells);
   dest_boxes_.resize(cells);
+  // Vector loads may run past the last entry (evolution control's cull).
   for (auto *v : {&cols_.x, &cols_.y, &cols_.z, &cols_.x2, &cols_.y2, &cols_.z2})
-    v->resize(n);
+    v->resize(n + kColumnSlack);
   auto box_range = [&](std::size_t c0, std::size_t c1) {
     for (std::size_t c = c0; c < c1; ++c) {
       const Entry &first = entries_[static_cast<std::size_t>(start_[c])];

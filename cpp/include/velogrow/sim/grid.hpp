@@ -22,6 +22,7 @@ namespace velogrow {
 
 class SpatialHash {
 public:
+  static constexpr int kColumnSlack = 8;
   struct Entry {
     glm::vec3 p;   ///< position
     int32_t index; ///< point index
@@ -59,7 +60,8 @@ public:
   /// Bounds of where the points of cell c are going (position + displacement).
   const Box &dest_box(int32_t c) const { return dest_boxes_[static_cast<std::size_t>(c)]; }
   /// The entries' positions and destinations as structure of arrays, in
-  /// entry order (for vectorised scans).
+  /// entry order (for vectorised scans), followed by kColumnSlack values
+  /// that vector loads may read past the end.
   struct Columns {
     std::vector<float> x, y, z, x2, y2, z2;
   };
