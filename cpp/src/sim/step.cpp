@@ -153,7 +153,7 @@ StepStats StepWorkspace::advance(Surface &s) {
     // near it need the square root; the margin keeps the test exact).
     const bool first = sub == 0;
     const double rmax = prm.r_max;
-    const double pre2 = 0.999 * rmax * rmax;
+    const float pre2 = static_cast<float>(0.999 * rmax * rmax);
     if (first)
       long_edges_.assign(static_cast<std::size_t>(workers), {});
     parallel_for(n, workers, [&](int64_t b, int64_t e, int w) {
@@ -170,7 +170,7 @@ StepStats StepWorkspace::advance(Surface &s) {
           const glm::vec3 e = P[w] - P[i];
           const float l2 = glm::dot(e, e);
           shortest2 = std::min(shortest2, l2);
-          if (longs && static_cast<double>(l2) > pre2 && i < w) {
+          if (longs && l2 > pre2 && i < w) {
             const double l = std::sqrt(static_cast<double>(l2));
             if (l > rmax)
               longs->push_back(l);
@@ -198,14 +198,17 @@ StepStats StepWorkspace::advance(Surface &s) {
     float max_move_sub = 0.0f;
     for (float m2 : worker_max_)
       max_move_sub = std::max(max_move_sub, std::sqrt(m2));
-    // Cells of 2.3 x the query radius. Evolution control gathers the
-    // candidates once per cell, so larger cells share that work among more
-    // points, at the price of more candidates per point. Measured at 115k
-    // points (ms per step, whole step): 1.5x 43.5, 2.0x 40.2, 2.2x 38.1,
-    // 2.5x 38.0, 3.0x 41; at 1M, 1.5x 465, 2.3x 425.
+    // Cells of 3.4 x the query radius. Evolution control gathers the
+    // candidates once per cell and keeps those within reach of the cell's
+    // destinations, so larger cells share the gather among more points at
+    // the price of more candidates per point. Measured (ms per step, whole
+    // step, grown sphere): at 115k points 1.8x 33.0, 2.0x 31.5, 2.3x 29.8,
+    // 2.7x 28.5, 3.0x 28.0, 3.4x 27.4, 3.8x 27.9, 4.6x 28.1; at 1M, 2.3x 372,
+    // 3.0x 358, 3.4x 346, 4.0x 359. (Before the gather culled single
+    // points, 2.3x was best.)
     const float query = reach + max_move_sub;
     grid_.build({P.data(), static_cast<std::size_t>(n)}, disp_,
-                prm.cell_size > 0.0f ? std::max(prm.cell_size, query) : 2.3f * query, workers);
+                prm.cell_size > 0.0f ? std::max(prm.cell_size, query) : 3.4f * query, workers);
     st.held += controlled_move(s, disp_, vel_disp_.data(), grid_, reach, kLinkedFloor * prm.r_min,
                                max_move_sub, workers, scratch_, held_);
     for (uint8_t why : held_)
