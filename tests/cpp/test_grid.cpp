@@ -26,6 +26,24 @@ std::vector<glm::vec3> scattered(int n, float extent, uint32_t seed) {
 
 } // namespace
 
+TEST(Grid, CellCoordinateIsTheFloorEverywhere) {
+  // Negative and positive, integers and just around them, small and large.
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  for (float scale : {1e-3f, 1.0f, 37.0f, 1e4f, 1e6f, 3e7f}) {
+    for (int k = 0; k < 20000; ++k) {
+      const float v = u(rng) * scale;
+      for (float inv : {1.0f, 0.37f, 2.5f}) {
+        ASSERT_EQ(velogrow::cell_coord(v, inv), static_cast<int64_t>(std::floor(v * inv)))
+            << v << " * " << inv;
+      }
+    }
+  }
+  for (float v : {-2.0f, -1.0f, -0.0f, 0.0f, 1.0f, 2.0f, -1e-30f, 1e-30f, -16777216.0f, 16777215.5f,
+                  std::nextafter(-1.0f, 0.0f), std::nextafter(-1.0f, -2.0f)})
+    EXPECT_EQ(velogrow::cell_coord(v, 1.0f), static_cast<int64_t>(std::floor(v))) << v;
+}
+
 TEST(Grid, QueryFindsEveryPointInTheBoxInCellOrder) {
   const auto P = scattered(3000, 12.0f, 7);
   std::vector<glm::vec3> D(P.size(), glm::vec3(0.25f, -0.5f, 0.0f));

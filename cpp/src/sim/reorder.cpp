@@ -1,9 +1,9 @@
 #include "velogrow/sim/reorder.hpp"
 
 #include <algorithm>
-#include <cmath>
 #include <numeric>
 
+#include "velogrow/sim/grid.hpp"
 #include "velogrow/sim/morton.hpp"
 
 namespace velogrow {
@@ -15,9 +15,7 @@ std::vector<int32_t> morton_order(const Surface &s, float cell) {
   constexpr int64_t off = int64_t{1} << 20;
   for (int32_t i = 0; i < n; ++i) {
     const auto &p = s.positions()[i];
-    auto c = [&](float v) {
-      return static_cast<uint64_t>(static_cast<int64_t>(std::floor(v * inv)) + off);
-    };
+    auto c = [&](float v) { return static_cast<uint64_t>(cell_coord(v, inv) + off); };
     keys[static_cast<std::size_t>(i)] = {
         morton_spread3(c(p.x)) | morton_spread3(c(p.y)) << 1 | morton_spread3(c(p.z)) << 2, i};
   }

@@ -20,6 +20,15 @@
 
 namespace velogrow {
 
+/// floor(v * inv_cell) as an integer cell coordinate, for finite v. Exact:
+/// the cast truncates toward zero, and one is taken off below a negative
+/// non-integer (std::floor is a library call on baseline x86-64).
+inline int64_t cell_coord(float v, float inv_cell) {
+  const float s = v * inv_cell;
+  const auto t = static_cast<int64_t>(s);
+  return t - static_cast<int64_t>(static_cast<float>(t) > s);
+}
+
 class SpatialHash {
 public:
   static constexpr int kColumnSlack = 8;
@@ -66,7 +75,7 @@ public:
     std::vector<float> x, y, z, x2, y2, z2;
   };
   const Columns &columns() const { return cols_; }
-  int64_t coord(float v) const { return static_cast<int64_t>(std::floor(v * inv_cell_)); }
+  int64_t coord(float v) const { return cell_coord(v, inv_cell_); }
 
   /// The cell with these coordinates, or -1.
   int32_t find_cell(int64_t x, int64_t y, int64_t z) const {
