@@ -163,26 +163,39 @@ StepStats StepWorkspace::advance(Surface &s) {
         const auto i = static_cast<int32_t>(ii);
         glm::vec3 d = Vs[i] * h;
         const auto r = s.ring(i);
-        glm::vec3 c(0.0f);
-        float shortest2 = rmin2;
+        const glm::vec3 pi = P[i];
+        // Scalar components: the compiler's packing of vec3 costs shuffles.
+        float cx = 0.0f, cy = 0.0f, cz = 0.0f;
+        float shortest2 = rmin2, longest2 = 0.0f;
+        const glm::vec3 *Pd = P.data();
         for (int32_t w : r) {
-          c += P[w];
-          const glm::vec3 e = P[w] - P[i];
-          const float l2 = glm::dot(e, e);
+          const float x = Pd[w].x, y = Pd[w].y, z = Pd[w].z;
+          cx += x, cy += y, cz += z;
+          const float ex = x - pi.x, ey = y - pi.y, ez = z - pi.z;
+          const float l2 = ex * ex + ey * ey + ez * ez;
           shortest2 = std::min(shortest2, l2);
-          if (longs && l2 > pre2 && i < w) {
-            const double l = std::sqrt(static_cast<double>(l2));
-            if (l > rmax)
-              longs->push_back(l);
-          }
+          longest2 = std::max(longest2, l2);
         }
+        glm::vec3 c(cx, cy, cz);
+        // Rare: list the long edges in a second look at the ring, so the
+        // loop above makes no call.
+        if (longs && longest2 > pre2)
+          for (int32_t w : r) {
+            const glm::vec3 e = P[w] - pi;
+            const float l2 = glm::dot(e, e);
+            if (l2 > pre2 && i < w) {
+              const double l = std::sqrt(static_cast<double>(l2));
+              if (l > rmax)
+                longs->push_back(l);
+            }
+          }
         // Tangential relaxation rides along with motion, so it is checked by
         // evolution control like any other displacement. It acts where the
         // surface moves and where a refused fuse left a short edge.
         if (relax > 0.0f && !s.is_boundary(i)) {
           const bool moving = d.x != 0.0f || d.y != 0.0f || d.z != 0.0f;
           if (moving || shortest2 < rmin2) {
-            c = c / static_cast<float>(r.size()) - P[i];
+            c = c / static_cast<float>(r.size()) - pi;
             c -= glm::dot(c, N[i]) * N[i];
             d += relax * c;
           }
