@@ -314,15 +314,19 @@ void collect_edges(const Surface &s, std::vector<EdgeLen> &shorts, std::vector<E
   parallel_for(s.num_points(), workers, [&](int64_t b, int64_t e, int w) {
     auto &sp = parts[2 * static_cast<std::size_t>(w)];
     auto &lp = parts[2 * static_cast<std::size_t>(w) + 1];
-    for (auto v = static_cast<int32_t>(b); v < static_cast<int32_t>(e); ++v)
-      for (int32_t u : s.ring(v))
-        if (v < u) {
-          const float l2 = length2(P[v] - P[u]);
-          if (l2 < rmin2)
-            sp.push_back({l2, v, u});
-          else if (l2 > rmax2)
-            lp.push_back({l2, v, u});
-        }
+    const glm::vec3 *Pd = P.data();
+    for (auto v = static_cast<int32_t>(b); v < static_cast<int32_t>(e); ++v) {
+      const glm::vec3 pv = Pd[v];
+      // Every edge's length, then one rarely taken branch (testing v < u
+      // first is a coin toss for the branch predictor).
+      for (int32_t u : s.ring(v)) {
+        const glm::vec3 pu = Pd[u];
+        const float ex = pv.x - pu.x, ey = pv.y - pu.y, ez = pv.z - pu.z;
+        const float l2 = ex * ex + ey * ey + ez * ez; // length2(P[v] - P[u])
+        if ((l2 < rmin2 || l2 > rmax2) && v < u)
+          (l2 < rmin2 ? sp : lp).push_back({l2, v, u});
+      }
+    }
   });
   for (std::size_t w = 0; w < parts.size(); ++w) {
     auto &out = w % 2 == 0 ? shorts : longs;
