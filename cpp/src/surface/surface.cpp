@@ -9,6 +9,7 @@
 
 #include "velogrow/core/errors.hpp"
 #include "velogrow/ops/active.hpp"
+#include "velogrow/sim/parallel.hpp"
 #include "velogrow/sim/step_workspace.hpp"
 
 namespace velogrow {
@@ -278,32 +279,42 @@ void Surface::permute(std::span<const int32_t> order) {
   std::vector<int32_t> remap(n_old, -1);
   for (std::size_t k = 0; k < n; ++k)
     remap[static_cast<std::size_t>(order[k])] = static_cast<int32_t>(k);
-  auto gather = [&](auto &arr, std::size_t stride) {
-    using A = std::decay_t<decltype(arr)>;
-    A fresh(n * stride);
-    for (std::size_t k = 0; k < n; ++k)
-      for (std::size_t c = 0; c < stride; ++c)
-        fresh[k * stride + c] = arr[static_cast<std::size_t>(order[k]) * stride + c];
+  // A pure gather of every array (so its threads change nothing), rings
+  // renumbered as they are copied.
+  const int workers = resolve_threads(params_.threads);
+  auto gather = [&](auto &arr) {
+    std::decay_t<decltype(arr)> fresh(n);
+    parallel_for(static_cast<int64_t>(n), workers, [&](int64_t b, int64_t e, int) {
+      for (auto k = static_cast<std::size_t>(b); k < static_cast<std::size_t>(e); ++k)
+        fresh[k] = arr[static_cast<std::size_t>(order[k])];
+    });
     arr = std::move(fresh);
   };
-  gather(pos_, 1);
-  gather(nrm_, 1);
-  gather(vel_, 1);
-  gather(col_, 1);
-  gather(uv_, 1);
-  gather(val_, 1);
-  gather(bnd_, 1);
-  gather(ring_, kMaxValence);
+  gather(pos_);
+  gather(nrm_);
+  gather(vel_);
+  gather(col_);
+  gather(uv_);
+  gather(val_);
+  gather(bnd_);
   for (auto &[name, ch] : fch_)
-    gather(ch, 1);
+    gather(ch);
   for (auto &[name, ch] : ich_)
-    gather(ch, 1);
+    gather(ch);
+  Array<int32_t> rings(n * kMaxValence);
+  parallel_for(static_cast<int64_t>(n), workers, [&](int64_t b, int64_t e, int) {
+    for (auto k = static_cast<std::size_t>(b); k < static_cast<std::size_t>(e); ++k) {
+      const int32_t *from = ring_.data() + static_cast<std::size_t>(order[k]) * kMaxValence;
+      int32_t *to = rings.data() + k * kMaxValence;
+      const int v = val_[k]; // already gathered
+      for (int j = 0; j < v; ++j)
+        to[j] = remap[static_cast<std::size_t>(from[j])];
+      for (int j = v; j < kMaxValence; ++j)
+        to[j] = from[j];
+    }
+  });
+  ring_ = std::move(rings);
   dead_ = Array<uint8_t>(n, 0);
-  for (std::size_t k = 0; k < n; ++k) {
-    int32_t *r = ring_.data() + k * kMaxValence;
-    for (int e = 0; e < val_[k]; ++e)
-      r[e] = remap[static_cast<std::size_t>(r[e])];
-  }
 }
 
 void Surface::recompute_normals() {

@@ -26,14 +26,15 @@
 // reach - max_move, and an edge never shrinks below `floor` by motion.
 //
 // Evaluation (the rule itself is above): points are visited cell by cell.
-// For each cell, the points that could matter to any of its points (within
-// reach + 2 max_move of them) are gathered once into flat arrays; a
-// branch-free pass over them flags, with a small margin for rounding, those
-// that pass the distance and approach tests, and only the flagged ones are
-// judged. Only when one of them would hold the move is the exact grid query
-// run (same candidates in the same order as a plain query, so the same
-// reason is reported). The fix-up pass for held neighbours rechecks only
-// the moving neighbours of held points.
+// For each cell, the points that could matter to any of its points (those
+// whose position or destination lies within reach of the box of the cell's
+// destinations) are gathered once into flat arrays; a branch-free pass over
+// them sets a bit for each that passes the distance and approach tests, with
+// a small margin for rounding, and only those are judged (both kernels in
+// candidate_filter.hpp). Only when one of them would hold the move is the
+// exact grid query run (same candidates in the same order as a plain query,
+// so the same reason is reported). The fix-up pass for held neighbours
+// rechecks only the moving neighbours of held points.
 #include <algorithm>
 #include <cstdint>
 #include <span>
