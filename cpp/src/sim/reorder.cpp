@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <numeric>
-#include <utility>
 
+#include "velogrow/core/radix_sort.hpp"
 #include "velogrow/sim/grid.hpp"
 #include "velogrow/sim/morton.hpp"
 
@@ -20,31 +20,11 @@ std::vector<int32_t> morton_order(const Surface &s, float cell) {
     keys[static_cast<std::size_t>(i)] = {
         morton_spread3(c(p.x)) | morton_spread3(c(p.y)) << 1 | morton_spread3(c(p.z)) << 2, i};
   }
-  // Stable LSD radix sort of the codes, 11 bits a pass, skipping the digits
-  // every code shares (a surface spans a few hundred cells per axis, so
-  // most of the 63 bits never vary). Keys start in index order, so ties keep
-  // it: the order std::sort gives the (code, index) pairs.
-  uint64_t all_or = 0, all_and = ~uint64_t{0};
-  for (const auto &kv : keys)
-    all_or |= kv.first, all_and &= kv.first;
-  const uint64_t varying = all_or ^ all_and;
-  std::vector<std::pair<uint64_t, int32_t>> tmp(keys.size());
-  constexpr int kBits = 11;
-  constexpr std::size_t kBins = std::size_t{1} << kBits;
-  std::vector<std::size_t> count(kBins);
-  for (int shift = 0; shift < 64; shift += kBits) {
-    if (((varying >> shift) & (kBins - 1)) == 0)
-      continue;
-    std::fill(count.begin(), count.end(), std::size_t{0});
-    for (const auto &kv : keys)
-      ++count[(kv.first >> shift) & (kBins - 1)];
-    std::size_t at = 0;
-    for (auto &c : count)
-      at += std::exchange(c, at);
-    for (const auto &kv : keys)
-      tmp[count[(kv.first >> shift) & (kBins - 1)]++] = kv;
-    keys.swap(tmp);
-  }
+  // Keys start in index order and the sort is stable, so ties keep it: the
+  // order std::sort gives the (code, index) pairs.
+  std::vector<std::pair<uint64_t, int32_t>> scratch;
+  radix_sort(
+      keys, [](const std::pair<uint64_t, int32_t> &k) { return k.first; }, scratch);
   std::vector<int32_t> order(static_cast<std::size_t>(n));
   for (int32_t k = 0; k < n; ++k)
     order[static_cast<std::size_t>(k)] = keys[static_cast<std::size_t>(k)].second;
