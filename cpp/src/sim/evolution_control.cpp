@@ -28,7 +28,7 @@ bool inside(const SpatialHash::Box &b, glm::vec3 q) {
 
 int64_t controlled_move(Surface &s, std::span<const glm::vec3> disp, const glm::vec3 *vel_only,
                         const SpatialHash &grid, float reach, float floor, float max_move,
-                        int workers, EvolutionScratch &scratch, std::vector<uint8_t> &held) {
+                        Workers workers, EvolutionScratch &scratch, std::vector<uint8_t> &held) {
   const float floor2 = floor * floor;
   const float radius = reach + max_move;
   const float far2 = radius * radius;

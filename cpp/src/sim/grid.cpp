@@ -33,7 +33,7 @@ void SpatialHash::rehash(std::size_t cap) {
 }
 
 void SpatialHash::build(std::span<const glm::vec3> positions, std::span<const glm::vec3> disp,
-                        float cell, int workers) {
+                        float cell, Workers workers) {
   cell_ = cell;
   inv_cell_ = 1.0f / cell;
   const std::size_t n = positions.size();
@@ -134,8 +134,8 @@ void SpatialHash::build(std::span<const glm::vec3> positions, std::span<const gl
     e.d = with_disp ? disp[i] : glm::vec3(0.0f);
     e.cell = c;
   };
-  workers = static_cast<int>(
-      std::clamp<int64_t>(static_cast<int64_t>(n) / kMinPerWorker, 1, std::max(workers, 1)));
+  workers.count = static_cast<int>(
+      std::clamp<int64_t>(static_cast<int64_t>(n) / kMinPerWorker, 1, std::max(workers.count, 1)));
   const int64_t chunk = (static_cast<int64_t>(n) + workers - 1) / workers;
   if (workers <= 1) {
     for (std::size_t i = 0; i < n; ++i) {

@@ -305,8 +305,8 @@ struct EdgeLen {
 // Appends every edge (i < j) shorter than r_min to `shorts` and longer than
 // r_max to `longs`, scanning the points in parallel; callers sort the
 // results, so the order of the workers' parts does not matter.
-void collect_edges(const Surface &s, std::vector<EdgeLen> &shorts, std::vector<EdgeLen> &longs) {
-  const int workers = resolve_threads(s.params().threads);
+void collect_edges(const Surface &s, std::vector<EdgeLen> &shorts, std::vector<EdgeLen> &longs,
+                   Workers workers) {
   const auto &P = s.positions();
   const float rmin2 = s.params().r_min * s.params().r_min;
   const float rmax2 = s.params().r_max * s.params().r_max;
@@ -643,6 +643,10 @@ void fuse_pass(Surface &s, float stretch, std::vector<int32_t> &touched, StepSta
 } // namespace
 
 void resample(Surface &s, StepStats &stats) {
+  resample(s, stats, resolve_threads(s.params().threads));
+}
+
+void resample(Surface &s, StepStats &stats, Workers workers) {
   const float rmax2 = s.params().r_max * s.params().r_max;
   const auto &P = s.positions();
   std::vector<int32_t> touched;
@@ -658,7 +662,7 @@ void resample(Surface &s, StepStats &stats) {
   // only points that moved or gained links), the same set a second scan
   // would find.
   std::vector<EdgeLen> shorts, longs;
-  collect_edges(s, shorts, longs);
+  collect_edges(s, shorts, longs, workers);
   fuse_pass(s, kFuseStretch, touched, stats, false, nullptr, &shorts);
   // Spawn: longest first; new edges all touch new points, so later rounds
   // rescan only those.

@@ -64,7 +64,7 @@ StepStats Surface::step(int n) {
   return total;
 }
 
-void StepWorkspace::recompute_normals(Surface &s, int workers) {
+void StepWorkspace::recompute_normals(Surface &s, Workers workers) {
   const auto &P = s.positions();
   auto &N = s.normals();
   parallel_for(s.num_points(), workers, [&](int64_t b, int64_t e, int) {
@@ -95,7 +95,10 @@ StepStats StepWorkspace::advance(Surface &s) {
   StepStats st;
   st.steps = 1;
   const Params &prm = s.params();
-  const int workers = resolve_threads(prm.threads);
+  const int threads = resolve_threads(prm.threads);
+  if (threads > 1 && (!pool_ || pool_->size() != threads))
+    pool_ = std::make_unique<ThreadPool>(threads);
+  const Workers workers{threads, threads > 1 ? pool_.get() : nullptr};
   const int32_t n0 = s.num_points();
 
   float max_speed2 = 0.0f;
@@ -230,7 +233,7 @@ StepStats StepWorkspace::advance(Surface &s) {
     st.ms_move += ms_since(t);
 
     t = Clock::now();
-    resample(s, st);
+    resample(s, st, workers);
     st.ms_resample += ms_since(t);
 
     t = Clock::now();

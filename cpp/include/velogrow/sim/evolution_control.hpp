@@ -43,6 +43,7 @@
 #include <glm/vec3.hpp>
 
 #include "velogrow/sim/grid.hpp"
+#include "velogrow/sim/parallel.hpp"
 #include "velogrow/surface/surface.hpp"
 
 namespace velogrow {
@@ -84,6 +85,6 @@ struct EvolutionScratch {
 /// points.
 int64_t controlled_move(Surface &s, std::span<const glm::vec3> disp, const glm::vec3 *vel_only,
                         const SpatialHash &grid, float reach, float floor, float max_move,
-                        int workers, EvolutionScratch &scratch, std::vector<uint8_t> &held);
+                        Workers workers, EvolutionScratch &scratch, std::vector<uint8_t> &held);
 
 } // namespace velogrow

@@ -18,6 +18,8 @@
 
 #include <glm/vec3.hpp>
 
+#include "velogrow/sim/parallel.hpp"
+
 namespace velogrow {
 
 /// floor(v * inv_cell) as an integer cell coordinate, for finite v. Exact:
@@ -54,7 +56,7 @@ public:
   /// is empty or one displacement per point, copied into the entries.
   /// `workers` threads share the work; the result does not depend on them.
   void build(std::span<const glm::vec3> positions, std::span<const glm::vec3> disp, float cell,
-             int workers = 1);
+             Workers workers = 1);
   void build(std::span<const glm::vec3> positions, float cell) { build(positions, {}, cell); }
 
   float cell_size() const { return cell_; }

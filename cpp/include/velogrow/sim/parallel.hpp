@@ -7,6 +7,8 @@
 #include <thread>
 #include <vector>
 
+#include "velogrow/sim/thread_pool.hpp"
+
 namespace velogrow {
 
 /// Number of workers for Params::threads (0 = all cores).
@@ -17,31 +19,39 @@ inline int resolve_threads(int requested) {
   return hw == 0 ? 1 : static_cast<int>(hw);
 }
 
-/// Runs fn(w) for w in [0, workers) on that many threads (w = 0 on the caller's).
-template <class Fn> void run_workers(int workers, Fn &&fn) {
-  std::vector<std::jthread> pool;
-  for (int w = 1; w < workers; ++w)
-    pool.emplace_back([&fn, w] { fn(w); });
+/// Where a parallel loop runs: `count` workers, on `pool`'s threads when
+/// there is a pool that can take the loop, else on threads started for it.
+/// Converts from and to a plain worker count.
+struct Workers {
+  int count = 1;
+  ThreadPool *pool = nullptr;
+  Workers(int n) : count(n) {} // NOLINT(google-explicit-constructor)
+  Workers(int n, ThreadPool *p) : count(n), pool(p) {}
+  operator int() const { return count; } // NOLINT(google-explicit-constructor)
+};
+
+/// Runs fn(w) for w in [0, workers) (w = 0 on the caller's thread).
+template <class Fn> void run_workers(Workers workers, Fn &&fn) {
+  if (workers.count > 1 && workers.pool && workers.pool->run(workers.count, fn))
+    return;
+  std::vector<std::jthread> threads;
+  for (int w = 1; w < workers.count; ++w)
+    threads.emplace_back([&fn, w] { fn(w); });
   fn(0);
 }
 
 /// Calls fn(begin, end, worker) on `workers` contiguous slices of [0, n).
 /// Small loops run inline.
-template <class Fn> void parallel_for(int64_t n, int workers, Fn &&fn) {
+template <class Fn> void parallel_for(int64_t n, Workers workers, Fn &&fn) {
   constexpr int64_t kMinPerWorker = 4096;
-  workers = static_cast<int>(std::clamp<int64_t>(n / kMinPerWorker, 1, workers));
-  if (workers <= 1) {
+  const int w = static_cast<int>(std::clamp<int64_t>(n / kMinPerWorker, 1, workers.count));
+  if (w <= 1) {
     fn(int64_t{0}, n, 0);
     return;
   }
-  std::vector<std::jthread> pool;
-  pool.reserve(static_cast<std::size_t>(workers - 1));
-  const int64_t chunk = (n + workers - 1) / workers;
-  for (int w = 1; w < workers; ++w) {
-    const int64_t b = std::min(n, w * chunk), e = std::min(n, (w + 1) * chunk);
-    pool.emplace_back([&fn, b, e, w] { fn(b, e, w); });
-  }
-  fn(int64_t{0}, std::min(n, chunk), 0);
+  const int64_t chunk = (n + w - 1) / w;
+  run_workers(Workers{w, workers.pool},
+              [&](int k) { fn(std::min(n, k * chunk), std::min(n, (k + 1) * chunk), k); });
 }
 
 } // namespace velogrow

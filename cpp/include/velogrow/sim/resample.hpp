@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "velogrow/sim/parallel.hpp"
 #include "velogrow/sim/step_stats.hpp"
 #include "velogrow/surface/surface.hpp"
 
@@ -49,6 +50,8 @@ bool flip_improves_valence(const Surface &s, int32_t i, int32_t j);
 /// triangle, which the link condition never lets fuse) that cuts off a small
 /// tip has the tip removed (its points count as fused) and the neck capped.
 void resample(Surface &s, StepStats &stats);
+/// The same, its parallel edge scan on these workers (the step passes its pool).
+void resample(Surface &s, StepStats &stats, Workers workers);
 
 /// Resamples until no edge is out of [r_min, r_max] or max_rounds pass,
 /// with tangential relaxation between rounds; used by constructors.

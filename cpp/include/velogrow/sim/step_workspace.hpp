@@ -3,12 +3,15 @@
 // kept between steps so a step allocates nothing in proportion to the surface
 // once it has warmed up.
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include <glm/vec3.hpp>
 
 #include "velogrow/sim/evolution_control.hpp"
 #include "velogrow/sim/grid.hpp"
+#include "velogrow/sim/parallel.hpp"
+#include "velogrow/sim/thread_pool.hpp"
 #include "velogrow/sim/step_stats.hpp"
 
 namespace velogrow {
@@ -28,7 +31,8 @@ public:
   StepStats advance(Surface &s);
 
 private:
-  void recompute_normals(Surface &s, int workers);
+  void recompute_normals(Surface &s, Workers workers);
+  std::unique_ptr<ThreadPool> pool_; // kept between steps (see thread_pool.hpp)
   SpatialHash grid_;
   EvolutionScratch scratch_;
   std::vector<glm::vec3> disp_, vel_disp_;
