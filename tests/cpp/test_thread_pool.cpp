@@ -90,9 +90,8 @@ TEST(ThreadPool, ANestedLoopIsDeclinedAndStillRuns) {
     if (!pool.run(2, probe))
       ++declined;
     // parallel_for falls back to threads of its own.
-    parallel_for(10000, Workers{2, &pool}, [&](int64_t b, int64_t e, int) {
-      inner += static_cast<int>(e - b);
-    });
+    parallel_for(10000, Workers{2, &pool},
+                 [&](int64_t b, int64_t e, int) { inner += static_cast<int>(e - b); });
   };
   ASSERT_TRUE(pool.run(2, outer));
   EXPECT_EQ(declined.load(), 2);
