@@ -7,6 +7,8 @@
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>
 
+#include "velogrow/sim/grid.hpp"
+
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #define VELOGROW_X86_KERNELS 1
 #include <immintrin.h>
@@ -15,11 +17,6 @@
 namespace velogrow {
 
 namespace {
-
-float box_distance2(glm::vec3 v, glm::vec3 lo, glm::vec3 hi) {
-  const glm::vec3 gap = glm::max(glm::max(lo - v, v - hi), glm::vec3(0.0f));
-  return glm::dot(gap, gap);
-}
 
 int cull_plain(const CandidateColumns &s, int32_t k0, int32_t k1, glm::vec3 lo, glm::vec3 hi,
                float cull2, const CandidateArrays &out, int count) {

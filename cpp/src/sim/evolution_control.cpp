@@ -279,8 +279,7 @@ int64_t controlled_move(Surface &s, std::span<const glm::vec3> disp, const glm::
               // radius (judge would pass each of them; the margin covers
               // rounding).
               const SpatialHash::Box &bx = grid.cell_box(c);
-              const glm::vec3 gap = glm::max(glm::max(bx.lo - q, q - bx.hi), glm::vec3(0.0f));
-              if (glm::dot(gap, gap) > cull2)
+              if (box_distance2(q, bx.lo, bx.hi) > cull2)
                 continue;
               for (int32_t k = grid.cell_begin(c), ke = grid.cell_begin(c + 1); k < ke; ++k)
                 if (!judge(entries[static_cast<std::size_t>(k)]))

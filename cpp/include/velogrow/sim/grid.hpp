@@ -16,6 +16,8 @@
 #include <utility>
 #include <vector>
 
+#include <glm/common.hpp>
+#include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 
 #include "velogrow/sim/parallel.hpp"
@@ -29,6 +31,12 @@ inline int64_t cell_coord(float v, float inv_cell) {
   const float s = v * inv_cell;
   const auto t = static_cast<int64_t>(s);
   return t - static_cast<int64_t>(static_cast<float>(t) > s);
+}
+
+/// Squared distance from v to the box [lo, hi] (0 inside).
+inline float box_distance2(glm::vec3 v, glm::vec3 lo, glm::vec3 hi) {
+  const glm::vec3 gap = glm::max(glm::max(lo - v, v - hi), glm::vec3(0.0f));
+  return glm::dot(gap, gap);
 }
 
 class SpatialHash {
