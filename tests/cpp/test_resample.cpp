@@ -219,3 +219,40 @@ TEST(Resample, ThinNeckIsCappedWhenTheLinkConditionRefusesItsFuse) {
   for (const auto &p : s.positions())
     EXPECT_LT(p.z, 1.25f);
 }
+
+TEST(Resample, SharpCornerEarIsCutOffWhenItsBaseIsTooShort) {
+  // grid_patch's corner (4, 0) is an "ear": a boundary point of valence 2
+  // whose one triangle rests on the interior edge between its neighbours 3
+  // and 9. Squeezing 3 and 9 to 0.2 apart (a corner compressed to a sharp
+  // spike) makes that edge too short, and no fuse may take it: it joins two
+  // boundary points, so fusing it would pinch the surface. The ear is cut
+  // off, which makes 3-9 a boundary edge, and the edge is fused.
+  Surface s = grid_patch(4, 4, 0.75f);
+  const int32_t ear = 4, a = 3, c = 9;
+  ASSERT_TRUE(s.is_boundary(ear));
+  ASSERT_EQ(s.valence(ear), 2);
+  ASSERT_TRUE(s.has_edge(a, c));
+  auto &P = s.positions();
+  const glm::vec3 mid = 0.5f * (P[a] + P[c]), u = glm::normalize(P[c] - P[a]);
+  P[a] = mid - 0.1f * u;
+  P[c] = mid + 0.1f * u;
+  ASSERT_EQ(collapse_edge(s, a, c), CollapseVeto::Boundary);
+  const int64_t loop0 =
+      s.num_points() - s.num_edges() + static_cast<int64_t>(s.triangle_list().size());
+  const int32_t n0 = s.num_points();
+  StepStats st;
+  resample(s, st);
+  const CheckReport rep = measure(s);
+  EXPECT_GE(rep.min_edge, 0.5 * s.params().r_min);
+  EXPECT_EQ(rep.components, 1);
+  // Still one disc (Euler characteristic 1), an oriented 2-manifold.
+  EXPECT_EQ(s.num_points() - s.num_edges() + static_cast<int64_t>(s.triangle_list().size()), loop0);
+  const auto tris = s.triangle_list();
+  std::vector<glm::vec3> pts(s.positions().begin(), s.positions().end());
+  EXPECT_NO_THROW(Surface::from_triangles(pts, tris, Params{}));
+  // The spike's tip is gone: nothing is left beyond the squeezed pair.
+  EXPECT_GE(st.fused, 2);
+  for (const auto &p : s.positions())
+    EXPECT_LT(glm::dot(p - mid, glm::normalize(glm::vec3(1, -1, 0))), 0.2f);
+  EXPECT_LE(s.num_points(), n0 + st.spawned - 2);
+}

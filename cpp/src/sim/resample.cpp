@@ -415,6 +415,30 @@ void centre_spawned_point(Surface &s, int32_t m) {
   P[m] = q;
 }
 
+// At a sharp corner of a boundary the two neighbours of a corner point of
+// valence 2 (an "ear": one triangle, two boundary edges) can come closer than
+// r_min, joined by an interior edge that no fuse may take (it joins two
+// boundary points, so fusing would pinch the surface) and no flip can remove.
+// Removes ear e of edge (i, j) -- the corner point cut off, its triangle
+// with it -- so that (i, j) becomes a boundary edge, which fuses like any
+// other. Both i and j keep at least two neighbours. Returns true if an ear
+// was removed.
+bool remove_ear(Surface &s, int32_t i, int32_t j) {
+  if (!s.is_boundary(i) || !s.is_boundary(j) || s.valence(i) < 3 || s.valence(j) < 3)
+    return false;
+  for (int32_t e : {s.left_of(i, j), s.right_of(i, j)}) {
+    if (e < 0 || !s.is_boundary(e) || s.valence(e) != 2)
+      continue;
+    // The ear's boundary edges are the first and last of i's and j's rings.
+    for (int32_t v : {i, j})
+      ring_remove_at(s, v, s.find_in_ring(v, e));
+    s.set_valence(e, 0);
+    s.kill(e);
+    return true;
+  }
+  return false;
+}
+
 // Caps a neck too thin for the sampling. For an edge (i, j) shorter than
 // 0.5 r_min, a common neighbour x not opposite the edge closes a 3-cycle that
 // bounds no triangle, so the link condition refuses the fuse for good. When
@@ -608,6 +632,14 @@ void fuse_pass(Surface &s, float stretch, std::vector<int32_t> &touched, StepSta
       };
       if (remove_tip())
         continue;
+      if (veto == CollapseVeto::Boundary && remove_ear(s, keep, drop)) {
+        ++stats.fused;
+        touched.push_back(keep);
+        touched.push_back(drop);
+        if (collapse_edge(s, keep, drop, stretch) == CollapseVeto::None)
+          fused();
+        continue;
+      }
       // An edge below 0.5 r_min whose fuse the link condition refuses lies on
       // a neck: a point linked to both ends closes a 3-cycle that bounds no
       // triangle, and no flip or fuse near it can pass the guards (the tube
