@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <random>
+
 #include <glm/geometric.hpp>
 
 #include "fixtures.hpp"
@@ -255,4 +257,35 @@ TEST(Resample, SharpCornerEarIsCutOffWhenItsBaseIsTooShort) {
   for (const auto &p : s.positions())
     EXPECT_LT(glm::dot(p - mid, glm::normalize(glm::vec3(1, -1, 0))), 0.2f);
   EXPECT_LE(s.num_points(), n0 + st.spawned - 2);
+}
+
+TEST(Resample, FlipRefusesAFlatTriangleAtAnyScale) {
+  // In a grid of 4 x 4 cells, diagonal 6-12 has opposite vertices 7 and 11.
+  // With 6 moved onto the middle of 7-11, flipping 6-12 to 7-11 would make
+  // triangle (7, 6, 11) flat. Rounding leaves its normal about 1e-7 x L^2
+  // long with either sign, which an absolute bound let through once edges
+  // were a few units long (and a fuse could lay points flat the same way).
+  // Every scale and offset must refuse it; the unmoved grid flips.
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> off(-100.0f, 100.0f);
+  int refused = 0, tried = 0;
+  for (float scale : {0.01f, 1.0f, 50.0f, 1000.0f})
+    for (int t = 0; t < 25; ++t) {
+      Params p;
+      p.r_min = 0.5f * scale;
+      p.r_max = scale;
+      Surface s = grid_patch(4, 4, 0.6f * scale, 0.0f, false, p);
+      ASSERT_TRUE(s.has_edge(6, 12));
+      ASSERT_EQ(std::minmax(s.left_of(6, 12), s.right_of(6, 12)), std::minmax(7, 11));
+      const glm::vec3 shift = scale * glm::vec3(off(rng), off(rng), off(rng));
+      for (auto &q : s.positions())
+        q += shift;
+      Surface fresh = s;
+      EXPECT_TRUE(flip_edge(fresh, 6, 12)) << "scale " << scale;
+      auto &P = s.positions();
+      P[6] = 0.5f * (P[7] + P[11]);
+      ++tried;
+      refused += flip_edge(s, 6, 12) ? 0 : 1;
+    }
+  EXPECT_EQ(refused, tried);
 }

@@ -53,6 +53,19 @@ float length2(const glm::vec3 &v) {
   return glm::dot(v, v);
 }
 
+// A triangle is degenerate when twice its area is below kSliver times its
+// longest edge squared. The bound is relative so it means the same at any
+// scale: rounding leaves a flat triangle a normal of about 1e-7 x L^2, which
+// passed the absolute bound this replaces (|n|^2 > 1e-12) as soon as edges
+// were a few units long -- a fuse could then lay a point exactly on the
+// midpoint of an edge, and the next split of that edge put a point on it.
+constexpr float kSliver = 1e-4f;
+
+bool degenerate(const glm::vec3 &n, const glm::vec3 &a, const glm::vec3 &b, const glm::vec3 &c) {
+  const float l2 = std::max({length2(b - a), length2(c - a), length2(c - b)});
+  return !(length2(n) > kSliver * kSliver * l2 * l2);
+}
+
 } // namespace
 
 int32_t split_edge(Surface &s, int32_t i, int32_t j) {
@@ -163,7 +176,8 @@ CollapseVeto collapse_edge(Surface &s, int32_t i, int32_t j, float stretch) {
     bool ok = true;
     for (int k = 0; k < np && ok; ++k) {
       const glm::vec3 nn = tri_normal(t, P[pairs[k].u], P[pairs[k].w]);
-      if (glm::dot(nn, pairs[k].old_normal) <= 0.0f || length2(nn) < 1e-12f) {
+      if (glm::dot(nn, pairs[k].old_normal) <= 0.0f ||
+          degenerate(nn, t, P[pairs[k].u], P[pairs[k].w])) {
         geometric = CollapseVeto::Fold;
         ok = false;
       } else {
@@ -279,8 +293,8 @@ bool flip_edge(Surface &s, int32_t i, int32_t j) {
   const glm::vec3 o1 = tri_normal(P[i], P[j], P[a]), o2 = tri_normal(P[i], P[b], P[j]);
   const glm::vec3 n1 = tri_normal(P[a], P[i], P[b]), n2 = tri_normal(P[b], P[j], P[a]);
   const float lo1 = glm::length(o1), lo2 = glm::length(o2);
-  const float ln1 = glm::length(n1), ln2 = glm::length(n2);
-  if (lo1 <= 0.0f || lo2 <= 0.0f || ln1 <= 1e-12f || ln2 <= 1e-12f)
+  if (lo1 <= 0.0f || lo2 <= 0.0f || degenerate(n1, P[a], P[i], P[b]) ||
+      degenerate(n2, P[b], P[j], P[a]))
     return false;
   // Only nearly flat quads: flipping across a crease would cut the shape.
   if (glm::dot(o1, o2) < 0.8f * lo1 * lo2)
@@ -522,7 +536,7 @@ bool cap_thin_neck(Surface &s, int32_t i, int32_t j, std::vector<int32_t> &touch
   // The removed disc and its cap span the same vector area (it depends on
   // the boundary alone), so the cap turns nothing over; it must not be
   // degenerate.
-  if (!(length2(tri_normal(P[side.p], P[side.q], P[side.r])) > 1e-12f))
+  if (degenerate(tri_normal(P[side.p], P[side.q], P[side.r]), P[side.p], P[side.q], P[side.r]))
     return false;
   // In each cycle point's ring the side's points must form one run, right
   // after the cycle's previous point: p: q [side] r, q: r [side] p, r: p
