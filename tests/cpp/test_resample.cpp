@@ -289,3 +289,27 @@ TEST(Resample, FlipRefusesAFlatTriangleAtAnyScale) {
     }
   EXPECT_EQ(refused, tried);
 }
+
+TEST(Resample, BoundarySplitNextToAnInteriorCornerReroutesTheBoundary) {
+  // Boundary edge 0-1 (1.1, above r_max) with interior point 2 just 0.2 from
+  // its midpoint. Its split lands a boundary point there; fusing that point
+  // with 2 must keep it on the boundary, which would stretch 2-3 and 2-4 to
+  // 1.1 (past r_max), so the fuse is refused. The new point is removed with
+  // its two triangles instead and the boundary runs 0 - 2 - 1.
+  const std::vector<glm::vec3> v = {
+      {-0.55f, 0, 0}, {0.55f, 0, 0}, {0, 0.2f, 0}, {0.7f, 0.85f, 0}, {-0.7f, 0.85f, 0}};
+  const std::vector<std::array<int32_t, 3>> f = {{0, 1, 2}, {2, 1, 3}, {2, 3, 4}, {2, 4, 0}};
+  Surface s = Surface::from_triangles(v, f, Params{});
+  ASSERT_FALSE(s.is_boundary(2));
+  StepStats st;
+  resample(s, st);
+  const CheckReport rep = measure(s);
+  EXPECT_TRUE(rep.ok) << rep.problem;
+  EXPECT_GE(rep.min_edge, s.params().r_min);
+  EXPECT_EQ(s.num_points() - s.num_edges() + static_cast<int64_t>(s.triangle_list().size()), 1);
+  EXPECT_TRUE(s.is_boundary(2));
+  EXPECT_EQ(s.positions()[2], v[2]);
+  EXPECT_TRUE(s.has_edge(0, 2));
+  EXPECT_TRUE(s.has_edge(2, 1));
+  EXPECT_FALSE(s.has_edge(0, 1));
+}

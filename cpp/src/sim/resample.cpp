@@ -453,6 +453,44 @@ bool remove_ear(Surface &s, int32_t i, int32_t j) {
   return false;
 }
 
+// A split of a boundary edge in an obtuse triangle puts the new boundary
+// point b next to the triangle's interior corner x; the fuse of (b, x) must
+// keep b where it is (on the boundary), which stretches x's other edges past
+// r_max, so it is refused. When b has valence 3 (its ring i, x, j: two
+// triangles on x), b is removed with its two triangles instead and the
+// boundary runs i - x - j: x stays where it is, no edge is made, and the
+// boundary moves in by x's distance from it (below r_min). Returns true if
+// the boundary was rerouted.
+bool reroute_boundary(Surface &s, int32_t u, int32_t v) {
+  const float rmax2 = s.params().r_max * s.params().r_max;
+  const auto &P = s.positions();
+  for (const auto &[b, x] : {std::pair{u, v}, std::pair{v, u}}) {
+    if (!s.is_boundary(b) || s.is_boundary(x) || s.valence(b) != 3 || s.ring(b)[1] != x)
+      continue;
+    const int32_t i = s.ring(b)[0], j = s.ring(b)[2];
+    if (s.valence(i) < 3 || s.valence(j) < 3 || length2(P[i] - P[x]) > rmax2 ||
+        length2(P[j] - P[x]) > rmax2)
+      continue;
+    // x's ring holds j, b, i in a row (triangles (x, j, b), (x, b, i)); it
+    // becomes a boundary ring from i round to j.
+    const int n = s.valence(x);
+    const int at = s.find_in_ring(x, b);
+    int32_t rot[kMaxValence];
+    for (int k = 0; k < n - 1; ++k)
+      rot[k] = s.ring(x)[static_cast<std::size_t>((at + 1 + k) % n)];
+    std::memcpy(s.ring_data(x), rot, sizeof(int32_t) * static_cast<std::size_t>(n - 1));
+    s.set_valence(x, n - 1);
+    s.set_boundary(x, true);
+    // b ends i's ring (triangle (i, x, b)) and starts j's (triangle (j, b, x)).
+    ring_remove_at(s, i, s.find_in_ring(i, b));
+    ring_remove_at(s, j, s.find_in_ring(j, b));
+    s.set_valence(b, 0);
+    s.kill(b);
+    return true;
+  }
+  return false;
+}
+
 // Caps a neck too thin for the sampling. For an edge (i, j) shorter than
 // 0.5 r_min, a common neighbour x not opposite the edge closes a 3-cycle that
 // bounds no triangle, so the link condition refuses the fuse for good. When
@@ -646,6 +684,13 @@ void fuse_pass(Surface &s, float stretch, std::vector<int32_t> &touched, StepSta
       };
       if (remove_tip())
         continue;
+      if ((veto == CollapseVeto::LongEdge || veto == CollapseVeto::Fold) &&
+          reroute_boundary(s, keep, drop)) {
+        ++stats.fused;
+        touched.push_back(keep);
+        touched.push_back(drop);
+        continue;
+      }
       if (veto == CollapseVeto::Boundary && remove_ear(s, keep, drop)) {
         ++stats.fused;
         touched.push_back(keep);
