@@ -313,3 +313,31 @@ TEST(Resample, BoundarySplitNextToAnInteriorCornerReroutesTheBoundary) {
   EXPECT_TRUE(s.has_edge(2, 1));
   EXPECT_FALSE(s.has_edge(0, 1));
 }
+
+TEST(Resample, SplitRefusedByTheValenceCapIsRetriedAfterTheFuses) {
+  // A wheel: centre 0 with kMaxValence = 16 spokes of 1.6 to a rim whose
+  // gaps are 18 degrees (rim edges 0.5006) but one of 90 degrees (rim edge
+  // 1-16, 2.26 long). The longest edge is split first, and that split is
+  // refused: it would give the centre a 17th neighbour. The spokes' splits
+  // then put midpoints 0.25 apart round the centre; fusing those lowers its
+  // valence, and the split of 1-16 is tried again within the same pass.
+  const float kPi = 3.14159265f;
+  std::vector<glm::vec3> v = {{0, 0, 0}};
+  for (int k = 0; k < 16; ++k) {
+    const float a = k * 18.0f * kPi / 180.0f;
+    v.push_back({1.6f * std::cos(a), 1.6f * std::sin(a), 0});
+  }
+  std::vector<std::array<int32_t, 3>> f;
+  for (int32_t k = 1; k <= 16; ++k)
+    f.push_back({0, k, k % 16 + 1});
+  Surface s = Surface::from_triangles(v, f, Params{});
+  ASSERT_EQ(s.valence(0), kMaxValence);
+  ASSERT_TRUE(s.has_edge(16, 1));
+  StepStats st;
+  resample(s, st);
+  EXPECT_GE(st.deferred_splits, 1);
+  EXPECT_FALSE(s.has_edge(16, 1));
+  EXPECT_LT(s.valence(0), kMaxValence);
+  EXPECT_EQ(s.count_components(), 1);
+  EXPECT_EQ(s.num_points() - s.num_edges() + static_cast<int64_t>(s.triangle_list().size()), 1);
+}

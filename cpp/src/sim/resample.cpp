@@ -758,6 +758,7 @@ void resample(Surface &s, StepStats &stats, Workers workers) {
   // Spawn: longest first; new edges all touch new points, so later rounds
   // rescan only those.
   std::vector<int32_t> scan, spawned;
+  std::vector<EdgeLen> deferred; // splits the valence cap refused
   bool full = true;
   for (int round = 0; round < 32; ++round) {
     edges.clear();
@@ -793,6 +794,7 @@ void resample(Surface &s, StepStats &stats, Workers workers) {
       const int32_t m = split_edge(s, e.i, e.j);
       if (m < 0) {
         ++stats.deferred_splits;
+        deferred.push_back(e);
         continue;
       }
       ++stats.spawned;
@@ -815,6 +817,17 @@ void resample(Surface &s, StepStats &stats, Workers workers) {
     centre_spawned_point(s, m);
   fuse_pass(s, 1.0f, touched, stats, true, &spawned);
   flip_around(s, touched, stats);
+  // The fuses and flips since may have lowered the valence that refused a
+  // split; one more try, so the edge is not left long until the next step.
+  for (const auto &e : deferred)
+    if (!s.is_dead(e.i) && !s.is_dead(e.j) && s.has_edge(e.i, e.j) &&
+        length2(P[e.i] - P[e.j]) > rmax2) {
+      const int32_t m = split_edge(s, e.i, e.j);
+      if (m >= 0) {
+        ++stats.spawned;
+        centre_spawned_point(s, m);
+      }
+    }
   s.compact();
 }
 
