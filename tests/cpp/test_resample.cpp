@@ -341,3 +341,37 @@ TEST(Resample, SplitRefusedByTheValenceCapIsRetriedAfterTheFuses) {
   EXPECT_EQ(s.count_components(), 1);
   EXPECT_EQ(s.num_points() - s.num_edges() + static_cast<int64_t>(s.triangle_list().size()), 1);
 }
+
+TEST(Resample, StripPinchedAcrossItsWidthLosesAPointAlongItsBoundary) {
+  // A strip one triangle wide (every point on the boundary), squeezed so
+  // that the interior edge 2-5 across it is 0.2 long. Fusing 2-5 would pinch
+  // the strip into two; one of its ends is fused into a neighbour along the
+  // boundary instead.
+  std::vector<glm::vec3> v;
+  for (int k = 0; k < 4; ++k)
+    v.push_back({0.7f * k, 0, 0}); // 0-3: bottom
+  for (int k = 0; k < 4; ++k)
+    v.push_back({0.7f * k + 0.35f, 0.6f, 0}); // 4-7: top
+  v[2] = {1.25f, 0.2f, 0};
+  v[5] = {1.1f, 0.33f, 0};
+  std::vector<std::array<int32_t, 3>> f;
+  for (int32_t k = 0; k < 3; ++k) {
+    f.push_back({k, k + 1, 4 + k});
+    f.push_back({k + 1, 5 + k, 4 + k});
+  }
+  Surface s = Surface::from_triangles(v, f, Params{});
+  ASSERT_TRUE(s.is_boundary(2) && s.is_boundary(5));
+  ASSERT_GE(s.left_of(2, 5), 0);
+  ASSERT_GE(s.right_of(2, 5), 0);
+  ASSERT_EQ(collapse_edge(s, 2, 5), CollapseVeto::Boundary);
+  StepStats st;
+  resample(s, st);
+  const CheckReport rep = measure(s);
+  EXPECT_GE(rep.min_edge, 0.5 * s.params().r_min);
+  EXPECT_LT(s.num_points(), 8 + st.spawned);
+  EXPECT_EQ(s.count_components(), 1);
+  EXPECT_EQ(s.num_points() - s.num_edges() + static_cast<int64_t>(s.triangle_list().size()), 1);
+  const auto tris = s.triangle_list();
+  std::vector<glm::vec3> pts(s.positions().begin(), s.positions().end());
+  EXPECT_NO_THROW(Surface::from_triangles(pts, tris, Params{}));
+}

@@ -113,7 +113,7 @@ int32_t split_edge(Surface &s, int32_t i, int32_t j) {
   return m;
 }
 
-CollapseVeto collapse_edge(Surface &s, int32_t i, int32_t j, float stretch) {
+CollapseVeto collapse_edge(Surface &s, int32_t i, int32_t j, float stretch, float floor2) {
   if (i == j || !s.has_edge(i, j))
     return CollapseVeto::NotAnEdge;
   const int32_t a = s.left_of(i, j);
@@ -167,7 +167,7 @@ CollapseVeto collapse_edge(Surface &s, int32_t i, int32_t j, float stretch) {
   }
   const float r_max2 = stretch * stretch * s.params().r_max * s.params().r_max;
   // A fuse must not leave an edge shorter than the one it removes.
-  const float short2 = length2(P[i] - P[j]);
+  const float short2 = floor2 >= 0.0f ? floor2 : length2(P[i] - P[j]);
   CollapseVeto geometric = CollapseVeto::LongEdge;
   glm::vec3 target{};
   bool found_target = false;
@@ -453,6 +453,22 @@ bool remove_ear(Surface &s, int32_t i, int32_t j) {
   return false;
 }
 
+// An interior edge (i, j) joining two boundary points across a strip one
+// triangle wide: fusing it would pinch the strip. Fuses i or j instead into
+// a neighbour along the boundary, which narrows the strip by a point; the
+// new edges may be as short as (i, j), no shorter, so repeating this ends.
+// Returns true if a point was fused.
+bool fuse_along_boundary(Surface &s, int32_t i, int32_t j, float stretch) {
+  const float floor2 = length2(s.positions()[i] - s.positions()[j]);
+  for (const auto &[v, other] : {std::pair{i, j}, std::pair{j, i}}) {
+    const auto r = s.ring(v);
+    for (int32_t nb : {r.front(), r.back()})
+      if (nb != other && collapse_edge(s, nb, v, stretch, floor2) == CollapseVeto::None)
+        return true;
+  }
+  return false;
+}
+
 // A split of a boundary edge in an obtuse triangle puts the new boundary
 // point b next to the triangle's interior corner x; the fuse of (b, x) must
 // keep b where it is (on the boundary), which stretches x's other edges past
@@ -698,6 +714,20 @@ void fuse_pass(Surface &s, float stretch, std::vector<int32_t> &touched, StepSta
         if (collapse_edge(s, keep, drop, stretch) == CollapseVeto::None)
           fused();
         continue;
+      }
+      if (veto == CollapseVeto::Boundary) {
+        // Either endpoint may go; both are touched.
+        const int32_t ends[2] = {keep, drop};
+        const auto rk = s.ring(keep), rd = s.ring(drop);
+        const int32_t around[4] = {rk.front(), rk.back(), rd.front(), rd.back()};
+        if (fuse_along_boundary(s, keep, drop, stretch)) {
+          ++stats.fused;
+          for (int32_t v : ends)
+            touched.push_back(v);
+          for (int32_t v : around)
+            touched.push_back(v);
+          continue;
+        }
       }
       // An edge below 0.5 r_min whose fuse the link condition refuses lies on
       // a neck: a point linked to both ends closes a 3-cycle that bounds no

@@ -28,9 +28,11 @@ enum class CollapseVeto { None, NotAnEdge, Link, Boundary, Valence, LongEdge, Fo
 /// links; j is marked dead. Guards: the link condition (the edge's only
 /// common neighbours are its opposite vertices), valences stay >= 3 inside
 /// (>= 2 on the boundary) and <= kMaxValence, no new edge longer than
-/// stretch x r_max nor shorter than the fused edge, no triangle turns over. Returns the veto, None
-/// when the collapse happened.
-CollapseVeto collapse_edge(Surface &s, int32_t i, int32_t j, float stretch = 1.0f);
+/// stretch x r_max nor shorter than the fused edge (or than sqrt(floor2) when
+/// floor2 >= 0), no triangle turns over. Returns the veto, None when the
+/// collapse happened.
+CollapseVeto collapse_edge(Surface &s, int32_t i, int32_t j, float stretch = 1.0f,
+                           float floor2 = -1.0f);
 
 /// Flips interior edge (i, j) to the edge between its opposite vertices, if
 /// guards pass (no such edge yet, valences stay >= 4, new length in
