@@ -8,7 +8,7 @@ struct StepStats {
   int64_t steps = 0;
   int64_t substeps = 0;
   int64_t spawned = 0; ///< points created by edge splits
-  int64_t fused = 0;   ///< points removed by edge collapses (and corner ears cut off)
+  int64_t fused = 0;   ///< points removed by edge collapses and by the boundary remedies
   int64_t flipped = 0; ///< edges flipped to even out valences
   int64_t held = 0;    ///< point-substeps held by evolution control
   /// held, by reason: fold guard, reach of another part, linked floor,

@@ -1,0 +1,80 @@
+"""Robustness sweep: random smooth velocity fields on spheres, discs and planes.
+
+Each run picks a primitive, a scale (r_max 0.02, 1 or 50, every length scaled
+with it), a travelling sine field of random direction whose strain per step is
+at most --strain, and a normal bias (growth or shrinkage), then steps up to 40
+times and calls check() after every step. Prints how many runs failed, by
+primitive and by the first words of the error. Not a test: it measures.
+
+    .venv/bin/python bench/stress_fields.py [--seed 2] [--runs 300] [--strain 0.3]
+"""
+
+import argparse
+import collections
+
+import numpy as np
+
+import velogrow as vg
+
+
+def run_one(seed, strain_max):
+    rng = np.random.default_rng(seed)
+    kind = str(rng.choice(["sphere", "disc", "plane"]))
+    scale = float(rng.choice([0.02, 1.0, 50.0]))
+    prm = vg.Params()
+    prm.r_min, prm.r_max, prm.dt = 0.5 * scale, scale, 0.1
+    if kind == "sphere":
+        s = vg.Surface.sphere(radius=float(rng.uniform(2, 8)) * scale, params=prm)
+    elif kind == "disc":
+        s = vg.Surface.disc(radius=float(rng.uniform(2, 8)) * scale, params=prm)
+    else:
+        s = vg.Surface.plane(size_x=float(rng.uniform(3, 12)) * scale,
+                             size_y=float(rng.uniform(3, 12)) * scale, params=prm)
+    # Wavenumber k (wavelength >= ~6 r_max); amplitude so that k * amp * dt,
+    # the strain per step, is at most strain_max.
+    k = float(rng.uniform(0.05, 1.0)) / scale
+    amp = float(rng.uniform(0, strain_max)) / (k * prm.dt)
+    dirs = rng.normal(size=(3, 3))
+    dirs /= np.linalg.norm(dirs, axis=1, keepdims=True)
+    bias = float(rng.uniform(-1, 3)) * scale
+    for t in range(int(rng.integers(5, 40))):
+        p = s.positions
+        v = np.stack([np.sin(k * p @ dirs[c] + 0.3 * t) for c in range(3)], 1) * amp
+        s.velocities = (v + s.normals * bias).astype(np.float32)
+        s.step(1)
+        try:
+            s.check()
+        except vg.InvariantError as e:
+            return kind, t, s.num_points, str(e)
+        if s.num_points > 60000:
+            break
+    return kind, None, s.num_points, None
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--seed", type=int, default=2)
+    ap.add_argument("--runs", type=int, default=300)
+    ap.add_argument("--strain", type=float, default=0.3)
+    ap.add_argument("--show", type=int, default=10, help="failing runs to list")
+    a = ap.parse_args()
+    seeds = np.random.default_rng(a.seed).integers(0, 2**31, size=a.runs)
+    kinds, failed, why, listed = collections.Counter(), collections.Counter(), collections.Counter(), []
+    for seed in seeds:
+        kind, t, n, err = run_one(int(seed), a.strain)
+        kinds[kind] += 1
+        if err:
+            failed[kind] += 1
+            words = [w for w in err.split()[3:12] if not any(c.isdigit() for c in w)]
+            why[" ".join(words[:5])] += 1
+            listed.append((int(seed), kind, t, n, err[:120]))
+    print(f"{sum(failed.values())} of {a.runs} runs failed check(); by primitive: "
+          + ", ".join(f"{k} {failed[k]}/{kinds[k]}" for k in sorted(kinds)))
+    for w, c in why.most_common():
+        print(f"  {c:4d}  {w} ...")
+    for row in listed[:a.show]:
+        print("  seed %d %s step %s, %d points: %s" % row)
+
+
+if __name__ == "__main__":
+    main()
