@@ -700,30 +700,29 @@ void fuse_pass(Surface &s, float stretch, std::vector<int32_t> &touched, StepSta
       };
       if (remove_tip())
         continue;
-      if ((veto == CollapseVeto::LongEdge || veto == CollapseVeto::Fold) &&
-          reroute_boundary(s, keep, drop)) {
+      // The boundary remedies below each remove a point near (keep, drop).
+      auto removed = [&] {
         ++stats.fused;
         touched.push_back(keep);
         touched.push_back(drop);
+      };
+      if ((veto == CollapseVeto::LongEdge || veto == CollapseVeto::Fold) &&
+          reroute_boundary(s, keep, drop)) {
+        removed();
         continue;
       }
       if (veto == CollapseVeto::Boundary && remove_ear(s, keep, drop)) {
-        ++stats.fused;
-        touched.push_back(keep);
-        touched.push_back(drop);
+        removed();
         if (collapse_edge(s, keep, drop, stretch) == CollapseVeto::None)
           fused();
         continue;
       }
       if (veto == CollapseVeto::Boundary) {
-        // Either endpoint may go; both are touched.
-        const int32_t ends[2] = {keep, drop};
+        // Either end may go, into a neighbour along the boundary: all are touched.
         const auto rk = s.ring(keep), rd = s.ring(drop);
         const int32_t around[4] = {rk.front(), rk.back(), rd.front(), rd.back()};
         if (fuse_along_boundary(s, keep, drop, stretch)) {
-          ++stats.fused;
-          for (int32_t v : ends)
-            touched.push_back(v);
+          removed();
           for (int32_t v : around)
             touched.push_back(v);
           continue;
