@@ -44,7 +44,7 @@ class VELOGROW_OT_new_growth(_Guarded, bpy.types.Operator):
         ('SELECTED', "Selected Mesh", "")], default='SPHERE')
     size: FloatProperty(name="Size", default=2.0, min=0.001, unit='LENGTH')
     spacing: FloatProperty(name="Point Spacing", default=0.0, min=0.0, unit='LENGTH',
-                           description="0: a fortieth of the size")
+                           description="0: the Create panel's fraction of the size")
 
     def invoke(self, context, event):
         st = context.scene.velogrow

@@ -2,7 +2,7 @@
 
 import bpy
 
-from . import bridge, native
+from . import bridge, native, properties
 
 
 class _GrowPanel:
@@ -39,16 +39,23 @@ class VELOGROW_PT_create(_GrowPanel, bpy.types.Panel):
         col.prop(st, "seed_kind")
         if st.seed_kind != 'SELECTED':
             col.prop(st, "seed_size")
-        col.prop(st, "spacing_fraction", text="Spacing (of size)")
-        col.prop(st, "spacing", text="Spacing (absolute)")
-        spacing = st.spacing if st.spacing > 0.0 else st.seed_size * st.spacing_fraction
-        est = bridge.estimate_points(st.seed_kind, st.seed_size, spacing)
-        if est is not None:
+        col.separator()
+        col.row(align=True).prop(st, "spacing_mode", expand=True)
+        if st.spacing_mode == 'ABSOLUTE':
+            col.prop(st, "spacing", text="Spacing")
+        else:
+            col.prop(st, "spacing_fraction", text="Fraction of Size")
+        spacing = properties.seed_spacing(st, context)
+        est = bridge.estimate_points(st.seed_kind, st.seed_size, spacing or 0.0)
+        if spacing is not None:
             length = bpy.utils.units.to_string(context.scene.unit_settings.system, 'LENGTH',
                                                spacing, precision=3)
-            col.label(text=f"{length}, ≈ {_round_count(est)} points",
-                      icon='ERROR' if est > 2e6 else 'NONE')
-        elif st.spacing <= 0.0:
+            if est is not None:
+                col.label(text=f"{length}, ≈ {_round_count(est)} points",
+                          icon='ERROR' if est > 2e6 else 'NONE')
+            else:
+                col.label(text=f"{length} between points")
+        else:
             col.label(text=f"spacing {st.spacing_fraction:.4g} of the mesh's size")
         op = layout.operator("velogrow.new_growth", icon='ADD')
         op.seed, op.size = st.seed_kind, st.seed_size

@@ -103,6 +103,33 @@ def fill_recipe_params(settings):
         item.doc = p["doc"]
 
 
+def seed_spacing(settings, context):
+    """The spacing the Create panel's settings give (scene units), or None for
+    the selected mesh at a fraction of its size when no mesh is selected."""
+    if settings.spacing > 0.0:
+        return settings.spacing
+    size = settings.seed_size
+    if settings.seed_kind == 'SELECTED':
+        obj = context.active_object
+        if obj is None or obj.type != 'MESH' or max(obj.dimensions) <= 0.0:
+            return None
+        size = max(obj.dimensions)
+    return size * settings.spacing_fraction
+
+
+def _get_spacing_mode(self):
+    return 1 if self.spacing > 0.0 else 0
+
+
+def _set_spacing_mode(self, value):
+    if value == 1 and self.spacing <= 0.0:
+        # Start from the spacing the fraction gives now, so the seed is
+        # unchanged until the user edits it.
+        self.spacing = seed_spacing(self, bpy.context) or self.seed_size * self.spacing_fraction
+    elif value == 0:
+        self.spacing = 0.0
+
+
 class VELOGROW_PG_settings(bpy.types.PropertyGroup):
     seed_kind: EnumProperty(name="Seed", items=[
         ('SPHERE', "Sphere", "A closed sphere"),
@@ -117,6 +144,12 @@ class VELOGROW_PG_settings(bpy.types.PropertyGroup):
                                     precision=4)
     spacing: FloatProperty(name="Point Spacing", default=0.0, min=0.0, unit='LENGTH',
                            description="Absolute point spacing; 0 uses the fraction of the size")
+    # Which of the two the seed uses: not stored, it reads `spacing` (> 0 is
+    # absolute), so older files and the operator's "0: a fraction" agree.
+    spacing_mode: EnumProperty(name="Spacing", items=[
+        ('RELATIVE', "Of Size", "Point spacing as a fraction of the seed's size"),
+        ('ABSOLUTE', "Absolute", "A fixed point spacing, in scene units")],
+        get=_get_spacing_mode, set=_set_spacing_mode)
     recipe: EnumProperty(name="Model", items=_recipe_items, update=_recipe_changed)
     recipe_seed: IntProperty(name="Seed", default=0, min=0)
     recipe_size: FloatProperty(name="Size", default=2.0, min=0.001, unit='LENGTH',

@@ -82,6 +82,30 @@ def test_growth_from_a_transformed_monkey_keeps_its_place(clean_scene, addon):
     np.testing.assert_allclose(w.max(axis=0), mw.max(axis=0), atol=2 * spacing)
 
 
+def test_spacing_mode_switches_between_the_fraction_and_an_absolute_spacing(clean_scene, addon):
+    st = bpy.context.scene.velogrow
+    st.seed_kind, st.seed_size, st.spacing_fraction, st.spacing = 'SPHERE', 3.0, 0.05, 0.0
+    assert st.spacing_mode == 'RELATIVE'
+    assert addon.properties.seed_spacing(st, bpy.context) == pytest.approx(0.15)
+    # Switching to absolute starts from the spacing the fraction gave ...
+    st.spacing_mode = 'ABSOLUTE'
+    assert st.spacing == pytest.approx(0.15)
+    st.spacing = 0.25
+    assert addon.properties.seed_spacing(st, bpy.context) == pytest.approx(0.25)
+    # ... and back to the fraction forgets it (the operator's 0 means "fraction").
+    st.spacing_mode = 'RELATIVE'
+    assert st.spacing == 0.0
+    assert addon.properties.seed_spacing(st, bpy.context) == pytest.approx(0.15)
+    # An absolute spacing stored by an older version reads as absolute.
+    st.spacing = 0.3
+    assert st.spacing_mode == 'ABSOLUTE'
+    # The selected mesh: a fraction of its size, unknown without one.
+    st.seed_kind, st.spacing = 'SELECTED', 0.0
+    assert addon.properties.seed_spacing(st, bpy.context) is None
+    bpy.ops.mesh.primitive_cube_add(size=4.0)
+    assert addon.properties.seed_spacing(st, bpy.context) == pytest.approx(0.2)
+
+
 def test_too_fine_a_spacing_is_reported(clean_scene, addon):
     with pytest.raises(RuntimeError, match="(?i)raise the spacing"):
         bpy.ops.velogrow.new_growth(seed='PLANE', size=100.0, spacing=0.01)
