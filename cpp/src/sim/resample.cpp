@@ -364,10 +364,22 @@ void sort_unique(std::vector<EdgeLen> &edges, bool longest_first) {
 void flip_around(Surface &s, std::vector<int32_t> &touched, StepStats &stats) {
   std::sort(touched.begin(), touched.end());
   touched.erase(std::unique(touched.begin(), touched.end()), touched.end());
+  // The second sweep visits only the points next to a flip. Whether an edge
+  // flips depends on its quad (its ends and opposite points), their
+  // valences and the edge between the opposite points, and only a flip among
+  // those points changes them; every edge whose quad holds a flipped quad's
+  // point x has an end that is x or next to x. So the other edges would be
+  // judged as before, and refused again: skipping them changes nothing.
+  std::vector<uint8_t> near_flip(static_cast<std::size_t>(s.num_points()), 0);
+  auto mark = [&](int32_t x) {
+    near_flip[static_cast<std::size_t>(x)] = 1;
+    for (int32_t y : s.ring(x))
+      near_flip[static_cast<std::size_t>(y)] = 1;
+  };
   for (int sweep = 0; sweep < 2; ++sweep) {
     int64_t flips = 0;
     for (int32_t v : touched) {
-      if (s.is_dead(v))
+      if (s.is_dead(v) || (sweep > 0 && !near_flip[static_cast<std::size_t>(v)]))
         continue;
       // The ring changes under a flip; walk a copy.
       int32_t copy[kMaxValence];
@@ -387,8 +399,11 @@ void flip_around(Surface &s, std::vector<int32_t> &touched, StepStats &stats) {
         const bool bnd = s.is_boundary(v);
         const int32_t a = at + 1 < m ? rv[at + 1] : bnd ? -1 : rv[0];
         const int32_t b = at > 0 ? rv[at - 1] : bnd ? -1 : rv[m - 1];
-        if (improves_valence(s, v, w, a, b) && flip_edge(s, v, w))
+        if (improves_valence(s, v, w, a, b) && flip_edge(s, v, w)) {
           ++flips;
+          for (int32_t x : {v, w, a, b})
+            mark(x);
+        }
       }
     }
     stats.flipped += flips;
