@@ -4,7 +4,8 @@ Each run picks a primitive, a scale (r_max 0.02, 1 or 50, every length scaled
 with it), a travelling sine field of random direction whose strain per step is
 at most --strain, and a normal bias (growth or shrinkage), then steps up to 40
 times and calls check() after every step. Prints how many runs failed, by
-primitive and by the first words of the error. Not a test: it measures.
+primitive and by the first words of the error, and the share of short edges
+after each step (up to a run's first failure). Not a test: it measures.
 
     .venv/bin/python bench/stress_fields.py [--seed 2] [--runs 300] [--strain 0.3]
 """
@@ -17,7 +18,9 @@ import numpy as np
 import velogrow as vg
 
 
-def run_one(seed, strain_max):
+def run_one(seed, strain_max, lengths=None):
+    """(kind, failing step or None, points, error); appends each step's edge
+    lengths / r_min to `lengths` when given."""
     rng = np.random.default_rng(seed)
     kind = str(rng.choice(["sphere", "disc", "plane"]))
     scale = float(rng.choice([0.02, 1.0, 50.0]))
@@ -42,6 +45,9 @@ def run_one(seed, strain_max):
         v = np.stack([np.sin(k * p @ dirs[c] + 0.3 * t) for c in range(3)], 1) * amp
         s.velocities = (v + s.normals * bias).astype(np.float32)
         s.step(1)
+        if lengths is not None:
+            e, q = s.edges, s.positions
+            lengths.append(np.linalg.norm(q[e[:, 0]] - q[e[:, 1]], axis=1) / prm.r_min)
         try:
             s.check()
         except vg.InvariantError as e:
@@ -60,8 +66,9 @@ def main():
     a = ap.parse_args()
     seeds = np.random.default_rng(a.seed).integers(0, 2**31, size=a.runs)
     kinds, failed, why, listed = collections.Counter(), collections.Counter(), collections.Counter(), []
+    lengths = []
     for seed in seeds:
-        kind, t, n, err = run_one(int(seed), a.strain)
+        kind, t, n, err = run_one(int(seed), a.strain, lengths)
         kinds[kind] += 1
         if err:
             failed[kind] += 1
@@ -70,6 +77,10 @@ def main():
             listed.append((int(seed), kind, t, n, err[:120]))
     print(f"{sum(failed.values())} of {a.runs} runs failed check(); by primitive: "
           + ", ".join(f"{k} {failed[k]}/{kinds[k]}" for k in sorted(kinds)))
+    every = np.concatenate(lengths) if lengths else np.zeros(0)
+    print(f"  edges after each step: {every.size}, shorter than r_min {np.mean(every < 1) * 100:.3f}%,"
+          f" shorter than 0.5 r_min {int(np.sum(every < 0.5))}, longer than r_max"
+          f" {int(np.sum(every > 2))}")
     for w, c in why.most_common():
         print(f"  {c:4d}  {w} ...")
     for row in listed[:a.show]:
