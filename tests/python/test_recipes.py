@@ -276,10 +276,43 @@ def sunk_and_dark(s, centre):
     return np.median(r[crack & band]), np.median(r[~crack & band])
 
 
-@pytest.mark.parametrize("name", ["cracked_tomato", "cracked_roughened_pear",
-                                  "cracked_roughened_strawberry", "sick_apple"])
+def surface_when_cracked(name, seed=1):
+    """(final surface, positions and normals right after the crack was set)."""
+    snap = {}
+
+    def progress(t):
+        if not snap and "crack" in t.channels and t.channel("crack").any():
+            snap["p"], snap["n"] = t.positions.copy(), t.normals.copy()
+    s = recipes.build(name, seed=seed, progress=progress)
+    return s, snap["p"], snap["n"]
+
+
+def depth_below(points, p, n):
+    """Median depth of `points` below the surface (p, n), each measured along
+    the normal of its nearest point there."""
+    out = []
+    for k in range(0, len(points), 256):
+        c = points[k:k + 256]
+        j = np.linalg.norm(c[:, None, :] - p[None], axis=2).argmin(1)
+        out.append(((p[j] - c) * n[j]).sum(1))
+    return float(np.median(np.concatenate(out)))
+
+
+@pytest.mark.parametrize("name", ["cracked_tomato", "cracked_roughened_pear", "sick_apple"])
 def test_cracks_sink_dark_regions(name):
-    s = surface(name)
+    # Cracking is the last stage: the crack sinks below where the surface
+    # was when it cracked (by about speed x time; bumps of the roughened
+    # pear, as high as the crack is deep, make a comparison with the rest of
+    # the surface at that height a coin toss).
+    s, p, n = surface_when_cracked(name)
+    sunk_and_dark(s, s.positions.mean(0))
+    assert depth_below(s.positions[s.channel("crack").astype(bool)], p, n) > 0.7
+
+
+def test_strawberry_crack_stays_sunk_while_the_fruit_grows_on():
+    # Cracked first, then grown and roughened: the whole surface moves out
+    # after the crack, which stays deeper than the rest at its height.
+    s = surface("cracked_roughened_strawberry")
     inside, outside = sunk_and_dark(s, s.positions.mean(0))
     assert inside < outside - 1.0
 
