@@ -375,3 +375,47 @@ TEST(Resample, StripPinchedAcrossItsWidthLosesAPointAlongItsBoundary) {
   std::vector<glm::vec3> pts(s.positions().begin(), s.positions().end());
   EXPECT_NO_THROW(Surface::from_triangles(pts, tris, Params{}));
 }
+
+TEST(Resample, LongEdgeWhoseMidpointWouldLieNextToACornerIsFlippedNotSplit) {
+  // A flat grid of 0.65 cells (diagonals 0.92) with one diagonal (i, j)
+  // stretched to 1.12: its midpoint, the cell's centre, lies 0.46 from the
+  // other two corners a and b, inside r_min. The edge is flipped to (a, b)
+  // (0.92) instead of spawning a point there.
+  auto stretched = [](float lift) {
+    Surface s = grid_patch(6, 6, 0.65f);
+    const int32_t i = 16, j = 24; // (2, 2) and (3, 3)
+    auto &P = s.positions();
+    const glm::vec3 along = glm::normalize(P[j] - P[i]);
+    P[i] -= 0.1f * along;
+    P[j] += 0.1f * along;
+    P[17].z += lift; // a = (3, 2): lifting it folds the quad (i, b, j, a)
+    return s;
+  };
+  {
+    Surface s = stretched(0.0f);
+    ASSERT_TRUE(s.has_edge(16, 24));
+    ASSERT_FALSE(s.has_edge(17, 23));
+    ASSERT_GT(glm::length(s.positions()[24] - s.positions()[16]), 1.1f);
+    const int32_t before = s.num_points();
+    StepStats st;
+    resample(s, st);
+    EXPECT_EQ(st.spawned, 0);
+    EXPECT_EQ(s.num_points(), before);
+    EXPECT_FALSE(s.has_edge(16, 24));
+    EXPECT_TRUE(s.has_edge(17, 23));
+    const auto m = measure(s);
+    EXPECT_GE(m.min_edge, 0.5f);
+    EXPECT_LE(m.max_edge, 1.0f);
+    EXPECT_EQ(m.problem, "");
+  }
+  {
+    // A folded quad may not be flipped (that would cut across the crease):
+    // the edge is split as usual.
+    Surface s = stretched(0.4f);
+    StepStats st;
+    resample(s, st);
+    EXPECT_GE(st.spawned, 1);
+    EXPECT_EQ(st.flipped, 0);
+    EXPECT_LE(measure(s).max_edge, 1.0f);
+  }
+}

@@ -412,6 +412,18 @@ void flip_around(Surface &s, std::vector<int32_t> &touched, StepStats &stats) {
   }
 }
 
+// Whether the midpoint of (i, j) would lie within r_min of a corner opposite
+// the edge.
+bool split_lands_near_a_corner(const Surface &s, int32_t i, int32_t j) {
+  const auto &P = s.positions();
+  const glm::vec3 mid = 0.5f * (P[i] + P[j]);
+  const float rmin2 = s.params().r_min * s.params().r_min;
+  for (int32_t c : {s.left_of(i, j), s.right_of(i, j)})
+    if (c >= 0 && length2(P[c] - mid) < rmin2)
+      return true;
+  return false;
+}
+
 void centre_spawned_point(Surface &s, int32_t m) {
   if (s.is_dead(m) || s.is_boundary(m))
     return;
@@ -835,6 +847,18 @@ void resample(Surface &s, StepStats &stats, Workers workers) {
     for (const auto &e : edges) {
       if (!s.has_edge(e.i, e.j))
         continue;
+      // A midpoint spawned in a triangle obtuse at its opposite corner lands
+      // within r_min of that corner (inside the edge's diametral circle);
+      // when the quad allows it, flip the edge to the two opposite corners
+      // instead (the Delaunay choice; flip_edge keeps the new edge within
+      // [r_min, r_max] and the quad flat). Not in the thesis, which always
+      // splits.
+      if (split_lands_near_a_corner(s, e.i, e.j) && flip_edge(s, e.i, e.j)) {
+        ++stats.flipped;
+        for (int32_t v : {e.i, e.j})
+          touched.push_back(v);
+        continue;
+      }
       const int32_t m = split_edge(s, e.i, e.j);
       if (m < 0) {
         ++stats.deferred_splits;
