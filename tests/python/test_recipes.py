@@ -28,6 +28,7 @@ CHAPTER_7 = {
 }
 
 _CACHE = {}
+_CRACKED = {}  # key -> (positions, normals) right after a crack was set
 
 
 def grown(name, seed=1, **params):
@@ -38,6 +39,8 @@ def grown(name, seed=1, **params):
 
         def progress(s):
             log["steps"] += 1
+            if key not in _CRACKED and "crack" in s.channels and s.channel("crack").any():
+                _CRACKED[key] = (s.positions.copy(), s.normals.copy())
             try:
                 s.check()
             except vg.InvariantError as exc:
@@ -278,13 +281,8 @@ def sunk_and_dark(s, centre):
 
 def surface_when_cracked(name, seed=1):
     """(final surface, positions and normals right after the crack was set)."""
-    snap = {}
-
-    def progress(t):
-        if not snap and "crack" in t.channels and t.channel("crack").any():
-            snap["p"], snap["n"] = t.positions.copy(), t.normals.copy()
-    s = recipes.build(name, seed=seed, progress=progress)
-    return s, snap["p"], snap["n"]
+    s = surface(name, seed)
+    return (s, *_CRACKED[(name, seed, ())])
 
 
 def depth_below(points, p, n):
