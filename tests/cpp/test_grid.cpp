@@ -24,6 +24,27 @@ std::vector<glm::vec3> scattered(int n, float extent, uint32_t seed) {
   return p;
 }
 
+// Same cells (numbers, coordinates, points, boxes) and same entries.
+void expect_same_grid(const SpatialHash &g, const SpatialHash &ref) {
+  ASSERT_EQ(g.num_cells(), ref.num_cells());
+  ASSERT_EQ(g.entries().size(), ref.entries().size());
+  for (std::size_t k = 0; k < ref.entries().size(); ++k) {
+    EXPECT_EQ(g.entries()[k].index, ref.entries()[k].index);
+    EXPECT_EQ(g.entries()[k].cell, ref.entries()[k].cell);
+  }
+  for (int32_t c = 0; c < ref.num_cells(); ++c) {
+    const auto &cc = ref.cell_coords(c);
+    EXPECT_EQ(g.cell_coords(c), cc);
+    EXPECT_EQ(g.find_cell(cc[0], cc[1], cc[2]), c);
+    EXPECT_EQ(g.cell_begin(c), ref.cell_begin(c));
+    EXPECT_EQ(g.cell_box(c).lo, ref.cell_box(c).lo);
+    EXPECT_EQ(g.cell_box(c).hi, ref.cell_box(c).hi);
+    EXPECT_EQ(g.dest_box(c).lo, ref.dest_box(c).lo);
+    EXPECT_EQ(g.dest_box(c).hi, ref.dest_box(c).hi);
+  }
+  EXPECT_EQ(g.max_occupancy(), ref.max_occupancy());
+}
+
 } // namespace
 
 TEST(Grid, CellCoordinateIsTheFloorEverywhere) {
@@ -153,10 +174,24 @@ TEST(Grid, SameEntriesForAnyNumberOfWorkers) {
       EXPECT_EQ(g->entries()[k].index, one.entries()[k].index);
       EXPECT_EQ(g->entries()[k].cell, one.entries()[k].cell);
     }
-    for (int32_t c = 0; c < one.num_cells(); ++c) {
-      EXPECT_EQ(g->cell_begin(c), one.cell_begin(c));
-      EXPECT_EQ(g->cell_box(c).lo, one.cell_box(c).lo);
-      EXPECT_EQ(g->cell_box(c).hi, one.cell_box(c).hi);
-    }
+    expect_same_grid(*g, one);
+  }
+}
+
+TEST(Grid, ReusedGridMatchesAFreshOneWhateverItsLastWorkerCount) {
+  // Each worker keeps its own brick table between builds; a build with
+  // fewer workers, or with other points, must not see what an earlier one
+  // left there.
+  const auto P = scattered(30000, 20.0f, 5);
+  const auto Q = scattered(20000, 9.0f, 6);
+  const std::vector<glm::vec3> D(P.size(), glm::vec3(0.1f)), E(Q.size(), glm::vec3(-0.2f));
+  SpatialHash reused;
+  reused.build(P, D, 1.1f, 3);
+  for (int workers : {1, 2, 3}) {
+    reused.build(Q, E, 0.7f, workers);
+    SpatialHash fresh;
+    fresh.build(Q, E, 0.7f, 1);
+    expect_same_grid(reused, fresh);
+    reused.build(P, D, 1.1f, 3);
   }
 }

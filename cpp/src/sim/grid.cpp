@@ -32,6 +32,37 @@ void SpatialHash::rehash(std::size_t cap) {
   }
 }
 
+int32_t SpatialHash::WorkerBricks::find_or_add(uint64_t key, const std::array<int64_t, 3> &at) {
+  const uint64_t mask = keys.size() - 1;
+  uint64_t h = hash(key) & mask;
+  while (keys[h] != kEmpty) {
+    if (keys[h] == key)
+      return ids[h];
+    h = (h + 1) & mask;
+  }
+  const auto id = static_cast<int32_t>(found.size());
+  found.push_back(key);
+  coords.push_back(at);
+  count.resize(count.size() + 64, 0);
+  if (2 * found.size() <= keys.size()) {
+    keys[h] = key;
+    ids[h] = id;
+    return id;
+  }
+  // Grow to stay at most half full.
+  keys.assign(2 * keys.size(), kEmpty);
+  ids.resize(keys.size());
+  const uint64_t mask2 = keys.size() - 1;
+  for (std::size_t k = 0; k < found.size(); ++k) {
+    uint64_t g = hash(found[k]) & mask2;
+    while (keys[g] != kEmpty)
+      g = (g + 1) & mask2;
+    keys[g] = found[k];
+    ids[g] = static_cast<int32_t>(k);
+  }
+  return id;
+}
+
 void SpatialHash::build(std::span<const glm::vec3> positions, std::span<const glm::vec3> disp,
                         float cell, Workers workers) {
   cell_ = cell;
@@ -43,51 +74,88 @@ void SpatialHash::build(std::span<const glm::vec3> positions, std::span<const gl
       std::bit_ceil(std::max<std::size_t>(64, 2 * std::max(brick_coords_.size(), n / 64)));
   brick_coords_.clear();
   rehash(cap);
-  brick_cells_.clear();
   slot_of_.resize(n);
-  // Pass 1: bricks, and the number of points per cell (in brick_cells_).
-  uint64_t last_key = kEmpty;
-  int32_t last_brick = -1;
-  for (std::size_t i = 0; i < n; ++i) {
-    const glm::vec3 &p = positions[i];
-    const int64_t x = coord(p.x), y = coord(p.y), z = coord(p.z);
-    const int64_t bx = x >> 2, by = y >> 2, bz = z >> 2;
-    const uint64_t key = pack(bx, by, bz);
-    if (key == last_key) {
+  // Every pass but the numbering of cells is split among the workers, each
+  // taking a contiguous range of points; the result does not depend on how
+  // many there are.
+  workers.count = static_cast<int>(
+      std::clamp<int64_t>(static_cast<int64_t>(n) / kMinPerWorker, 1, std::max(workers.count, 1)));
+  const auto nw = static_cast<std::size_t>(workers.count);
+  const int64_t chunk = (static_cast<int64_t>(n) + workers - 1) / workers;
+  auto range = [&](std::size_t w) {
+    const auto at = [&](std::size_t k) {
+      return static_cast<std::size_t>(
+          std::min<int64_t>(static_cast<int64_t>(n), static_cast<int64_t>(k) * chunk));
+    };
+    return std::pair<std::size_t, std::size_t>{at(w), at(w + 1)};
+  };
+  // Pass 1: each worker finds the bricks of its points in a table of its
+  // own, numbering them in the order it meets them, and counts its points
+  // per slot (brick * 64 + place in the brick), a slot of its own numbering
+  // kept in slot_of_.
+  if (worker_bricks_.size() < nw)
+    worker_bricks_.resize(nw);
+  run_workers(workers, [&](int w) {
+    WorkerBricks &t = worker_bricks_[static_cast<std::size_t>(w)];
+    t.keys.assign(std::bit_ceil(std::max<std::size_t>(64, 2 * t.found.size())), kEmpty);
+    t.ids.resize(t.keys.size());
+    t.found.clear();
+    t.coords.clear();
+    t.count.clear();
+    const auto [b, e] = range(static_cast<std::size_t>(w));
+    uint64_t last_key = kEmpty;
+    int32_t base = 0; // last brick's first slot
+    for (std::size_t i = b; i < e; ++i) {
+      const glm::vec3 &p = positions[i];
+      const int64_t x = coord(p.x), y = coord(p.y), z = coord(p.z);
+      const uint64_t key = pack(x >> 2, y >> 2, z >> 2);
       // Consecutive points mostly share a brick (Morton order).
-      const auto slot = static_cast<std::size_t>(last_brick) * 64 + local(x, y, z);
-      slot_of_[i] = static_cast<int32_t>(slot);
-      ++brick_cells_[slot];
-      continue;
+      if (key != last_key) {
+        base = t.find_or_add(key, {x >> 2, y >> 2, z >> 2}) * 64;
+        last_key = key;
+      }
+      const int32_t slot = base + static_cast<int32_t>(local(x, y, z));
+      slot_of_[i] = slot;
+      ++t.count[static_cast<std::size_t>(slot)];
     }
-    uint64_t h = hash(key) & mask_;
-    while (keys_[h] != key && keys_[h] != kEmpty)
-      h = (h + 1) & mask_;
-    int32_t b;
-    if (keys_[h] == key) {
-      b = bricks_[h];
-    } else {
-      b = static_cast<int32_t>(brick_coords_.size());
-      brick_coords_.push_back({bx, by, bz});
-      brick_cells_.resize(brick_cells_.size() + 64, 0);
+  });
+  // Pass 2: the bricks, numbered in the order the points meet them.
+  for (std::size_t w = 0; w < nw; ++w) {
+    WorkerBricks &t = worker_bricks_[w];
+    t.global.resize(t.found.size());
+    for (std::size_t k = 0; k < t.found.size(); ++k) {
+      const uint64_t key = t.found[k];
+      uint64_t h = hash(key) & mask_;
+      while (keys_[h] != key && keys_[h] != kEmpty)
+        h = (h + 1) & mask_;
+      if (keys_[h] == key) {
+        t.global[k] = bricks_[h];
+        continue;
+      }
+      const auto g = static_cast<int32_t>(brick_coords_.size());
+      t.global[k] = g;
+      brick_coords_.push_back(t.coords[k]);
       if (2 * brick_coords_.size() > keys_.size()) {
         rehash(2 * keys_.size());
       } else {
         keys_[h] = key;
-        bricks_[h] = b;
+        bricks_[h] = g;
       }
     }
-    last_key = key;
-    last_brick = b;
-    const auto slot = static_cast<std::size_t>(b) * 64 + local(x, y, z);
-    slot_of_[i] = static_cast<int32_t>(slot);
-    ++brick_cells_[slot];
   }
-  // Pass 2: number the cells brick by brick, bricks in Morton order, so
+  const std::size_t num_bricks = brick_coords_.size();
+  for (std::size_t w = 0; w < nw; ++w) {
+    WorkerBricks &t = worker_bricks_[w];
+    t.local.assign(num_bricks, -1);
+    for (std::size_t k = 0; k < t.found.size(); ++k)
+      t.local[static_cast<std::size_t>(t.global[k])] = static_cast<int32_t>(k);
+  }
+  // Pass 3: number the cells brick by brick, bricks in Morton order, so
   // cells near in space are near in number (and in memory) whatever the
-  // order of the points.
-  order_.resize(brick_coords_.size());
-  for (std::size_t b = 0; b < brick_coords_.size(); ++b) {
+  // order of the points; each worker's counts become where its points of
+  // each cell go (after those of the workers before it).
+  order_.resize(num_bricks);
+  for (std::size_t b = 0; b < num_bricks; ++b) {
     const auto &bc = brick_coords_[b];
     constexpr int64_t off = int64_t{1} << 20;
     const auto u = [&](int a) {
@@ -97,82 +165,56 @@ void SpatialHash::build(std::span<const glm::vec3> positions, std::span<const gl
                  static_cast<int32_t>(b)};
   }
   std::sort(order_.begin(), order_.end());
+  brick_cells_.assign(num_bricks * 64, -1);
   coords_.clear();
   start_.clear();
-  fill_.clear();
   max_occ_ = 0;
   int32_t start = 0;
-  for (const auto &ob : order_)
+  std::vector<int32_t *> counts(nw); // each worker's counts of one brick's cells
+  for (const auto &ob : order_) {
+    const auto b = static_cast<std::size_t>(ob.second);
+    for (std::size_t w = 0; w < nw; ++w) {
+      WorkerBricks &t = worker_bricks_[w];
+      const int32_t lb = t.local[b];
+      counts[w] = lb < 0 ? nullptr : t.count.data() + static_cast<std::size_t>(lb) * 64;
+    }
     for (std::size_t l = 0; l < 64; ++l) {
-      const auto b = static_cast<std::size_t>(ob.second);
-      int32_t &bc = brick_cells_[b * 64 + l];
-      if (bc == 0) {
-        bc = -1;
+      int32_t at = start;
+      for (std::size_t w = 0; w < nw; ++w)
+        if (counts[w]) {
+          const int32_t k = counts[w][l];
+          counts[w][l] = at;
+          at += k;
+        }
+      if (at == start)
         continue;
-      }
       const auto &br = brick_coords_[b];
       coords_.push_back({br[0] * 4 + static_cast<int64_t>(l >> 4),
                          br[1] * 4 + static_cast<int64_t>((l >> 2) & 3),
                          br[2] * 4 + static_cast<int64_t>(l & 3)});
       start_.push_back(start);
-      fill_.push_back(start);
-      start += bc;
-      max_occ_ = std::max(max_occ_, bc);
-      bc = static_cast<int32_t>(coords_.size() - 1);
+      max_occ_ = std::max(max_occ_, at - start);
+      start = at;
+      brick_cells_[b * 64 + l] = static_cast<int32_t>(coords_.size() - 1);
     }
+  }
   start_.push_back(start);
-  // Pass 3: the entries, points of a cell in index order. With several
-  // workers each takes a contiguous range of points and starts, in each
-  // cell, after the points of the workers before it.
+  // Pass 4: the entries, points of a cell in index order.
   entries_.resize(n);
   const bool with_disp = disp.size() == n;
   const std::size_t cells = coords_.size();
-  auto put = [&](std::size_t i, int32_t c, int32_t k) {
-    Entry &e = entries_[static_cast<std::size_t>(k)];
-    e.p = positions[i];
-    e.index = static_cast<int32_t>(i);
-    e.d = with_disp ? disp[i] : glm::vec3(0.0f);
-    e.cell = c;
-  };
-  workers.count = static_cast<int>(
-      std::clamp<int64_t>(static_cast<int64_t>(n) / kMinPerWorker, 1, std::max(workers.count, 1)));
-  const int64_t chunk = (static_cast<int64_t>(n) + workers - 1) / workers;
-  if (workers <= 1) {
-    for (std::size_t i = 0; i < n; ++i) {
-      const int32_t c = brick_cells_[static_cast<std::size_t>(slot_of_[i])];
-      put(i, c, fill_[static_cast<std::size_t>(c)]++);
+  run_workers(workers, [&](int w) {
+    WorkerBricks &t = worker_bricks_[static_cast<std::size_t>(w)];
+    const auto [b, e] = range(static_cast<std::size_t>(w));
+    for (std::size_t i = b; i < e; ++i) {
+      const auto slot = static_cast<std::size_t>(slot_of_[i]);
+      Entry &en = entries_[static_cast<std::size_t>(t.count[slot]++)];
+      en.p = positions[i];
+      en.index = static_cast<int32_t>(i);
+      en.d = with_disp ? disp[i] : glm::vec3(0.0f);
+      en.cell = brick_cells_[static_cast<std::size_t>(t.global[slot / 64]) * 64 + slot % 64];
     }
-  } else {
-    worker_fill_.assign(static_cast<std::size_t>(workers) * cells, 0);
-    auto range = [&](int w) {
-      return std::pair<std::size_t, std::size_t>{
-          static_cast<std::size_t>(std::min<int64_t>(static_cast<int64_t>(n), w * chunk)),
-          static_cast<std::size_t>(std::min<int64_t>(static_cast<int64_t>(n), (w + 1) * chunk))};
-    };
-    run_workers(workers, [&](int w) {
-      int32_t *count = worker_fill_.data() + static_cast<std::size_t>(w) * cells;
-      const auto [b, e] = range(w);
-      for (std::size_t i = b; i < e; ++i)
-        ++count[brick_cells_[static_cast<std::size_t>(slot_of_[i])]];
-    });
-    for (std::size_t c = 0; c < cells; ++c) {
-      int32_t at = start_[c];
-      for (int w = 0; w < workers; ++w) {
-        int32_t &f = worker_fill_[static_cast<std::size_t>(w) * cells + c];
-        const int32_t k = f;
-        f = at;
-        at += k;
-      }
-    }
-    run_workers(workers, [&](int w) {
-      int32_t *at = worker_fill_.data() + static_cast<std::size_t>(w) * cells;
-      const auto [b, e] = range(w);
-      for (std::size_t i = b; i < e; ++i) {
-        const int32_t c = brick_cells_[static_cast<std::size_t>(slot_of_[i])];
-        put(i, c, at[c]++);
-      }
-    });
-  }
+  });
   boxes_.resize(cells);
   dest_boxes_.resize(cells);
   // Vector loads may run past the last entry (evolution control's cull).
@@ -197,8 +239,17 @@ void SpatialHash::build(std::span<const glm::vec3> positions, std::span<const gl
       dest_boxes_[c] = d;
     }
   };
-  parallel_for(static_cast<int64_t>(cells), workers, [&](int64_t b, int64_t e, int) {
-    box_range(static_cast<std::size_t>(b), static_cast<std::size_t>(e));
+  // Cells split among the workers by their points, not by their count.
+  run_workers(workers, [&](int w) {
+    const auto first_cell = [&](std::size_t k) {
+      if (k >= nw)
+        return cells;
+      const auto at = static_cast<int32_t>(range(k).first);
+      return static_cast<std::size_t>(std::lower_bound(start_.begin(), start_.end() - 1, at) -
+                                      start_.begin());
+    };
+    const auto u = static_cast<std::size_t>(w);
+    box_range(first_cell(u), first_cell(u + 1));
   });
 }
 

@@ -149,8 +149,20 @@ private:
   std::vector<std::array<int64_t, 3>> coords_;
   std::vector<int32_t> start_;   // num_cells + 1 offsets into entries_
   std::vector<int32_t> slot_of_; // per point: brick * 64 + local
-  std::vector<int32_t> fill_;
-  std::vector<int32_t> worker_fill_; // per worker and cell, pass 3
+  // One worker's bricks while building: its own table, its numbering of the
+  // bricks, its points per slot (then where they go), and the map to the
+  // shared numbering.
+  struct WorkerBricks {
+    std::vector<uint64_t> keys;                 // open addressing: brick keys ...
+    std::vector<int32_t> ids;                   // ... and their numbers here
+    std::vector<uint64_t> found;                // keys, by number here
+    std::vector<std::array<int64_t, 3>> coords; // brick coordinates, by number here
+    std::vector<int32_t> count;                 // per slot here: points, then fill position
+    std::vector<int32_t> global;                // number here -> shared number
+    std::vector<int32_t> local;                 // shared number -> number here, or -1
+    int32_t find_or_add(uint64_t key, const std::array<int64_t, 3> &at);
+  };
+  std::vector<WorkerBricks> worker_bricks_;
   std::vector<Entry> entries_;
   std::vector<Box> boxes_, dest_boxes_;
   Columns cols_;
