@@ -382,20 +382,23 @@ void flip_around(Surface &s, std::vector<int32_t> &touched, StepStats &stats) {
       if (s.is_dead(v) || (sweep > 0 && !near_flip[static_cast<std::size_t>(v)]))
         continue;
       // The ring changes under a flip; walk a copy.
+      // The whole slot, a fixed size: a copy of the ring's length compiles
+      // to a string move, slow to start.
       int32_t copy[kMaxValence];
       const auto r = s.ring(v);
       const int n = static_cast<int>(r.size());
-      std::copy(r.begin(), r.end(), copy);
+      std::memcpy(copy, r.data(), sizeof copy);
       for (int k = 0; k < n; ++k) {
         // The opposite vertices from v's own ring (it is consistently
         // oriented: the vertex before w closes the triangle on the right of
         // v->w), instead of searching both rings.
         const int32_t w = copy[k];
-        const int at = s.find_in_ring(v, w);
-        if (at < 0)
-          continue;
         const auto rv = s.ring(v);
         const int m = static_cast<int>(rv.size());
+        // Where it was, unless a flip took an edge out of v's ring.
+        const int at = k < m && rv[k] == w ? k : s.find_in_ring(v, w);
+        if (at < 0)
+          continue;
         const bool bnd = s.is_boundary(v);
         const int32_t a = at + 1 < m ? rv[at + 1] : bnd ? -1 : rv[0];
         const int32_t b = at > 0 ? rv[at - 1] : bnd ? -1 : rv[m - 1];
