@@ -28,7 +28,8 @@ bool inside(const SpatialHash::Box &b, glm::vec3 q) {
 
 int64_t controlled_move(Surface &s, std::span<const glm::vec3> disp, const glm::vec3 *vel_only,
                         const SpatialHash &grid, float reach, float floor, float max_move,
-                        Workers workers, EvolutionScratch &scratch, std::vector<uint8_t> &held) {
+                        Workers workers, EvolutionScratch &scratch, std::vector<uint8_t> &held,
+                        std::vector<int32_t> *to_scan) {
   const float floor2 = floor * floor;
   const float radius = reach + max_move;
   const float far2 = radius * radius;
@@ -58,6 +59,15 @@ int64_t controlled_move(Surface &s, std::span<const glm::vec3> disp, const glm::
     scratch.held_lists.resize(static_cast<std::size_t>(workers));
   for (auto &l : scratch.held_lists)
     l.clear();
+  if (scratch.scan_lists.size() < static_cast<std::size_t>(workers))
+    scratch.scan_lists.resize(static_cast<std::size_t>(workers));
+  for (auto &l : scratch.scan_lists)
+    l.clear();
+  // Edges the fold guard finds within this band after the move need no
+  // second look (the margin covers rounding: the guard and the scan subtract
+  // the same positions).
+  const float rmin = s.params().r_min, rmax = s.params().r_max;
+  const float in_lo2 = rmin * rmin * 1.00001f, in_hi2 = rmax * rmax * 0.99999f;
   const auto entries = grid.entries();
 
   // Points are visited cell by cell (the grid's order): the cells a query
@@ -67,6 +77,7 @@ int64_t controlled_move(Surface &s, std::span<const glm::vec3> disp, const glm::
   parallel_for(n, workers, [&](int64_t b, int64_t e, int w) {
     auto &mark2 = scratch.marks2[static_cast<std::size_t>(w)];
     auto &held_list = scratch.held_lists[static_cast<std::size_t>(w)];
+    auto &scan_list = scratch.scan_lists[static_cast<std::size_t>(w)];
     if (mark2.size() < static_cast<std::size_t>(n))
       mark2.resize(static_cast<std::size_t>(n), 0);
     int32_t cur_cell = -1;
@@ -144,8 +155,11 @@ int64_t controlled_move(Surface &s, std::span<const glm::vec3> disp, const glm::
         __builtin_prefetch(next.data() + j, 1);
       }
       next[static_cast<std::size_t>(i)] = p;
-      if (d.x == 0.0f && d.y == 0.0f && d.z == 0.0f)
+      if (d.x == 0.0f && d.y == 0.0f && d.z == 0.0f) {
+        if (to_scan)
+          scan_list.push_back(i);
         continue;
+      }
       if (me.cell != cur_cell) {
         cur_cell = me.cell;
         const auto &cc = grid.cell_coords(cur_cell);
@@ -172,6 +186,7 @@ int64_t controlled_move(Surface &s, std::span<const glm::vec3> disp, const glm::
       };
       int why = 0; // 1 fold, 2 reach, 3 linked floor
       glm::vec3 q;
+      float edge_lo2 = 0.0f, edge_hi2 = 0.0f; // i's edges where both ends go
       auto judge = [&](const SpatialHash::Entry &oe) __attribute__((always_inline)) {
         const int32_t o = oe.index;
         const glm::vec3 po = oe.p;
@@ -225,7 +240,12 @@ int64_t controlled_move(Surface &s, std::span<const glm::vec3> disp, const glm::
           const glm::vec3 c = Pp[k];
           now = c - p;
           then = c + disp[static_cast<std::size_t>(k)] - dest;
+          const float l2 = glm::dot(then, then);
+          edge_lo2 = std::min(edge_lo2, l2);
+          edge_hi2 = std::max(edge_hi2, l2);
         };
+        edge_lo2 = faces > 0 ? in_hi2 : 0.0f; // no triangle: look again
+        edge_hi2 = 0.0f;
         glm::vec3 a, a2;
         if (faces > 0)
           corner(r[0], a, a2);
@@ -305,6 +325,11 @@ int64_t controlled_move(Surface &s, std::span<const glm::vec3> disp, const glm::
         held[static_cast<std::size_t>(i)] = static_cast<uint8_t>(why);
         held_list.push_back(i);
       }
+      // A held point's edges are not where its neighbours' guards had them;
+      // a moved one's are where its own guard had them, for the destination
+      // it took.
+      if (to_scan && (!ok || edge_lo2 < in_lo2 || edge_hi2 > in_hi2))
+        scan_list.push_back(i);
     }
   });
   int64_t total = 0;
@@ -344,6 +369,8 @@ int64_t controlled_move(Surface &s, std::span<const glm::vec3> disp, const glm::
           next[static_cast<std::size_t>(i)] = Pp[i];
           ++total;
           fresh.push_back(i);
+          if (to_scan)
+            scratch.scan_lists[0].push_back(i);
           break;
         }
       }
@@ -357,6 +384,11 @@ int64_t controlled_move(Surface &s, std::span<const glm::vec3> disp, const glm::
     for (int64_t i = b; i < e; ++i)
       Pm[static_cast<int32_t>(i)] = next[static_cast<std::size_t>(i)];
   });
+  if (to_scan) {
+    to_scan->clear();
+    for (const auto &l : scratch.scan_lists)
+      to_scan->insert(to_scan->end(), l.begin(), l.end());
+  }
   return total;
 }
 

@@ -317,13 +317,28 @@ struct EdgeLen {
 };
 
 // Appends every edge (i < j) shorter than r_min to `shorts` and longer than
-// r_max to `longs`, scanning the points in parallel; callers sort the
-// results, so the order of the workers' parts does not matter.
+// r_max to `longs`, scanning the points in parallel (or only those in
+// `scan`); callers sort the results, so the order of the workers' parts does
+// not matter.
 void collect_edges(const Surface &s, std::vector<EdgeLen> &shorts, std::vector<EdgeLen> &longs,
-                   Workers workers) {
+                   Workers workers, const std::vector<int32_t> *scan) {
   const auto &P = s.positions();
   const float rmin2 = s.params().r_min * s.params().r_min;
   const float rmax2 = s.params().r_max * s.params().r_max;
+  if (scan) {
+    // Few points, seen from either end: an edge may come twice (the callers
+    // drop repeats).
+    const glm::vec3 *Pd = P.data();
+    for (int32_t v : *scan) {
+      const glm::vec3 pv = Pd[v];
+      for (int32_t u : s.ring(v)) {
+        const float l2 = length2(pv - Pd[u]);
+        if (l2 < rmin2 || l2 > rmax2)
+          (l2 < rmin2 ? shorts : longs).push_back({l2, std::min(u, v), std::max(u, v)});
+      }
+    }
+    return;
+  }
   std::vector<std::vector<EdgeLen>> parts(2 * static_cast<std::size_t>(workers));
   parallel_for(s.num_points(), workers, [&](int64_t b, int64_t e, int w) {
     auto &sp = parts[2 * static_cast<std::size_t>(w)];
@@ -796,7 +811,7 @@ void resample(Surface &s, StepStats &stats) {
   resample(s, stats, resolve_threads(s.params().threads));
 }
 
-void resample(Surface &s, StepStats &stats, Workers workers) {
+void resample(Surface &s, StepStats &stats, Workers workers, const std::vector<int32_t> *to_scan) {
   const float rmax2 = s.params().r_max * s.params().r_max;
   const auto &P = s.positions();
   std::vector<int32_t> touched;
@@ -812,7 +827,7 @@ void resample(Surface &s, StepStats &stats, Workers workers) {
   // only points that moved or gained links), the same set a second scan
   // would find.
   std::vector<EdgeLen> shorts, longs;
-  collect_edges(s, shorts, longs, workers);
+  collect_edges(s, shorts, longs, workers, to_scan);
   fuse_pass(s, kFuseStretch, touched, stats, false, nullptr, &shorts);
   // Spawn: longest first; new edges all touch new points, so later rounds
   // rescan only those.

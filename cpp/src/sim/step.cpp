@@ -226,14 +226,18 @@ StepStats StepWorkspace::advance(Surface &s) {
     grid_.build({P.data(), static_cast<std::size_t>(n)}, disp_,
                 prm.cell_size > 0.0f ? std::max(prm.cell_size, query) : 3.4f * query, workers);
     st.held += controlled_move(s, disp_, vel_disp_.data(), grid_, reach, kLinkedFloor * prm.r_min,
-                               max_move_sub, workers, scratch_, held_);
+                               max_move_sub, workers, scratch_, held_, &scan_);
     for (uint8_t why : held_)
       if (why)
         ++st.held_by[why - 1];
     st.ms_move += ms_since(t);
 
     t = Clock::now();
-    resample(s, st, workers);
+    // Evolution control lists the points that may have an edge out of
+    // [r_min, r_max]; when that is most of them (a surface mostly at rest),
+    // the parallel scan of every edge is quicker.
+    const bool few = scan_.size() < static_cast<std::size_t>(n) / 8;
+    resample(s, st, workers, few ? &scan_ : nullptr);
     st.ms_resample += ms_since(t);
 
     t = Clock::now();

@@ -71,6 +71,7 @@ struct EvolutionScratch {
   std::vector<Gather> gathers;
   std::vector<std::vector<uint64_t>> marks2;
   std::vector<std::vector<int32_t>> held_lists;
+  std::vector<std::vector<int32_t>> scan_lists;
   std::vector<glm::vec3> next;
   std::vector<int32_t> candidates, fresh;
   uint64_t generation = 0;
@@ -83,8 +84,17 @@ struct EvolutionScratch {
 /// 0 moved, 1 fold guard, 2 out of reach of another part, 3 linked floor,
 /// 4 linked floor against a held neighbour. Returns the number of held
 /// points.
+///
+/// If `to_scan` is given, it receives (in no order, maybe repeated) at least
+/// one end of every edge outside [r_min, r_max] after the move: the fold
+/// guard has a moving point's edges where it and its neighbours are going,
+/// which is where they end unless a neighbour is held (that neighbour is
+/// listed), so besides the points whose guard saw an edge out of range only
+/// the held points and those with no displacement are listed. Resampling
+/// then scans these instead of every edge.
 int64_t controlled_move(Surface &s, std::span<const glm::vec3> disp, const glm::vec3 *vel_only,
                         const SpatialHash &grid, float reach, float floor, float max_move,
-                        Workers workers, EvolutionScratch &scratch, std::vector<uint8_t> &held);
+                        Workers workers, EvolutionScratch &scratch, std::vector<uint8_t> &held,
+                        std::vector<int32_t> *to_scan = nullptr);
 
 } // namespace velogrow

@@ -52,8 +52,12 @@ bool flip_improves_valence(const Surface &s, int32_t i, int32_t j);
 /// triangle, which the link condition never lets fuse) that cuts off a small
 /// tip has the tip removed (its points count as fused) and the neck capped.
 void resample(Surface &s, StepStats &stats);
-/// The same, its parallel edge scan on these workers (the step passes its pool).
-void resample(Surface &s, StepStats &stats, Workers workers);
+/// The same, its parallel edge scan on these workers (the step passes its
+/// pool). Given `to_scan`, the scan for short and long edges looks only at the
+/// edges of those points (repeats allowed): the caller knows that every other
+/// edge is within [r_min, r_max].
+void resample(Surface &s, StepStats &stats, Workers workers,
+              const std::vector<int32_t> *to_scan = nullptr);
 
 /// Resamples until no edge is out of [r_min, r_max] or max_rounds pass,
 /// with tangential relaxation between rounds; used by constructors.

@@ -39,6 +39,7 @@ private:
   std::vector<float> worker_max_;
   std::vector<std::vector<double>> long_edges_; // per worker, first substep
   std::vector<uint8_t> held_;
+  std::vector<int32_t> scan_; // points whose edges resampling must look at
 };
 
 } // namespace velogrow
