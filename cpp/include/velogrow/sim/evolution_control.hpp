@@ -48,8 +48,9 @@
 
 namespace velogrow {
 
-/// Scratch for controlled_move (per-worker stamp arrays and held lists,
-/// the destinations, the fix-up worklist), kept across calls.
+/// Scratch for controlled_move (per-worker stamp arrays, held lists and
+/// lists of points to scan, the destinations, the fix-up worklist), kept
+/// across calls.
 struct EvolutionScratch {
   /// Candidates around one cell, structure of arrays: position, position
   /// after the move, entry in the grid; bits (one per candidate) is
