@@ -17,22 +17,15 @@ namespace {
 constexpr int64_t kMinPerWorker = 4096;
 } // namespace
 
-void SpatialHash::rehash(std::size_t cap) {
-  keys_.assign(cap, kEmpty);
-  bricks_.resize(cap);
-  mask_ = cap - 1;
-  for (std::size_t b = 0; b < brick_coords_.size(); ++b) {
-    const auto &bc = brick_coords_[b];
-    const uint64_t key = pack(bc[0], bc[1], bc[2]);
-    uint64_t h = hash(key) & mask_;
-    while (keys_[h] != kEmpty)
-      h = (h + 1) & mask_;
-    keys_[h] = key;
-    bricks_[h] = static_cast<int32_t>(b);
-  }
+void SpatialHash::BrickTable::clear(std::size_t expected) {
+  keys.assign(std::bit_ceil(std::max<std::size_t>(64, 2 * std::max(found.size(), expected))),
+              kEmpty);
+  ids.resize(keys.size());
+  found.clear();
+  coords.clear();
 }
 
-int32_t SpatialHash::WorkerBricks::find_or_add(uint64_t key, const std::array<int64_t, 3> &at) {
+int32_t SpatialHash::BrickTable::find_or_add(uint64_t key, const std::array<int64_t, 3> &at) {
   const uint64_t mask = keys.size() - 1;
   uint64_t h = hash(key) & mask;
   while (keys[h] != kEmpty) {
@@ -43,7 +36,6 @@ int32_t SpatialHash::WorkerBricks::find_or_add(uint64_t key, const std::array<in
   const auto id = static_cast<int32_t>(found.size());
   found.push_back(key);
   coords.push_back(at);
-  count.resize(count.size() + 64, 0);
   if (2 * found.size() <= keys.size()) {
     keys[h] = key;
     ids[h] = id;
@@ -68,12 +60,9 @@ void SpatialHash::build(std::span<const glm::vec3> positions, std::span<const gl
   cell_ = cell;
   inv_cell_ = 1.0f / cell;
   const std::size_t n = positions.size();
-  // The table holds bricks: size it from the last build's brick count (at
-  // most half full), growing while filling when that was short.
-  const std::size_t cap =
-      std::bit_ceil(std::max<std::size_t>(64, 2 * std::max(brick_coords_.size(), n / 64)));
-  brick_coords_.clear();
-  rehash(cap);
+  // The tables are sized from the last build's brick count, growing while
+  // filling when that was short.
+  bricks_.clear(n / 64);
   slot_of_.resize(n);
   // Every pass but the numbering of cells is split among the workers, each
   // taking a contiguous range of points; the result does not depend on how
@@ -97,10 +86,7 @@ void SpatialHash::build(std::span<const glm::vec3> positions, std::span<const gl
     worker_bricks_.resize(nw);
   run_workers(workers, [&](int w) {
     WorkerBricks &t = worker_bricks_[static_cast<std::size_t>(w)];
-    t.keys.assign(std::bit_ceil(std::max<std::size_t>(64, 2 * t.found.size())), kEmpty);
-    t.ids.resize(t.keys.size());
-    t.found.clear();
-    t.coords.clear();
+    t.table.clear(0);
     t.count.clear();
     const auto [b, e] = range(static_cast<std::size_t>(w));
     uint64_t last_key = kEmpty;
@@ -111,7 +97,9 @@ void SpatialHash::build(std::span<const glm::vec3> positions, std::span<const gl
       const uint64_t key = pack(x >> 2, y >> 2, z >> 2);
       // Consecutive points mostly share a brick (Morton order).
       if (key != last_key) {
-        base = t.find_or_add(key, {x >> 2, y >> 2, z >> 2}) * 64;
+        base = t.table.find_or_add(key, {x >> 2, y >> 2, z >> 2}) * 64;
+        if (t.count.size() < static_cast<std::size_t>(base) + 64)
+          t.count.resize(static_cast<std::size_t>(base) + 64, 0);
         last_key = key;
       }
       const int32_t slot = base + static_cast<int32_t>(local(x, y, z));
@@ -122,32 +110,15 @@ void SpatialHash::build(std::span<const glm::vec3> positions, std::span<const gl
   // Pass 2: the bricks, numbered in the order the points meet them.
   for (std::size_t w = 0; w < nw; ++w) {
     WorkerBricks &t = worker_bricks_[w];
-    t.global.resize(t.found.size());
-    for (std::size_t k = 0; k < t.found.size(); ++k) {
-      const uint64_t key = t.found[k];
-      uint64_t h = hash(key) & mask_;
-      while (keys_[h] != key && keys_[h] != kEmpty)
-        h = (h + 1) & mask_;
-      if (keys_[h] == key) {
-        t.global[k] = bricks_[h];
-        continue;
-      }
-      const auto g = static_cast<int32_t>(brick_coords_.size());
-      t.global[k] = g;
-      brick_coords_.push_back(t.coords[k]);
-      if (2 * brick_coords_.size() > keys_.size()) {
-        rehash(2 * keys_.size());
-      } else {
-        keys_[h] = key;
-        bricks_[h] = g;
-      }
-    }
+    t.global.resize(t.table.found.size());
+    for (std::size_t k = 0; k < t.table.found.size(); ++k)
+      t.global[k] = bricks_.find_or_add(t.table.found[k], t.table.coords[k]);
   }
-  const std::size_t num_bricks = brick_coords_.size();
+  const std::size_t num_bricks = bricks_.found.size();
   for (std::size_t w = 0; w < nw; ++w) {
     WorkerBricks &t = worker_bricks_[w];
     t.local.assign(num_bricks, -1);
-    for (std::size_t k = 0; k < t.found.size(); ++k)
+    for (std::size_t k = 0; k < t.table.found.size(); ++k)
       t.local[static_cast<std::size_t>(t.global[k])] = static_cast<int32_t>(k);
   }
   // Pass 3: number the cells brick by brick, bricks in Morton order, so
@@ -156,7 +127,7 @@ void SpatialHash::build(std::span<const glm::vec3> positions, std::span<const gl
   // each cell go (after those of the workers before it).
   order_.resize(num_bricks);
   for (std::size_t b = 0; b < num_bricks; ++b) {
-    const auto &bc = brick_coords_[b];
+    const auto &bc = bricks_.coords[b];
     constexpr int64_t off = int64_t{1} << 20;
     const auto u = [&](int a) {
       return static_cast<uint64_t>(bc[static_cast<std::size_t>(a)] + off);
@@ -188,7 +159,7 @@ void SpatialHash::build(std::span<const glm::vec3> positions, std::span<const gl
         }
       if (at == start)
         continue;
-      const auto &br = brick_coords_[b];
+      const auto &br = bricks_.coords[b];
       coords_.push_back({br[0] * 4 + static_cast<int64_t>(l >> 4),
                          br[1] * 4 + static_cast<int64_t>((l >> 2) & 3),
                          br[2] * 4 + static_cast<int64_t>(l & 3)});

@@ -121,46 +121,52 @@ private:
   static std::size_t local(int64_t x, int64_t y, int64_t z) {
     return static_cast<std::size_t>((x & 3) << 4 | (y & 3) << 2 | (z & 3));
   }
-  int32_t find_brick(int64_t bx, int64_t by, int64_t bz) const {
-    if (keys_.empty())
-      return -1;
-    const uint64_t key = pack(bx, by, bz);
-    uint64_t h = hash(key) & mask_;
-    while (true) {
-      const uint64_t k = keys_[h];
-      if (k == key)
-        return bricks_[h];
-      if (k == kEmpty)
+  // Bricks by key, numbered in the order they are added: open addressing,
+  // at most half full.
+  struct BrickTable {
+    std::vector<uint64_t> keys;                 // slots: brick keys ...
+    std::vector<int32_t> ids;                   // ... and their numbers
+    std::vector<uint64_t> found;                // keys, by number
+    std::vector<std::array<int64_t, 3>> coords; // brick coordinates, by number
+    /// Empties the table, with room for as many bricks as it held (at least
+    /// `expected`).
+    void clear(std::size_t expected);
+    /// The brick's number, or -1.
+    int32_t find(uint64_t key) const {
+      if (keys.empty())
         return -1;
-      h = (h + 1) & mask_;
+      const uint64_t mask = keys.size() - 1;
+      for (uint64_t h = hash(key) & mask;; h = (h + 1) & mask) {
+        if (keys[h] == key)
+          return ids[h];
+        if (keys[h] == kEmpty)
+          return -1;
+      }
     }
+    /// The brick's number, adding it (at `at`) if it is new.
+    int32_t find_or_add(uint64_t key, const std::array<int64_t, 3> &at);
+  };
+  int32_t find_brick(int64_t bx, int64_t by, int64_t bz) const {
+    return bricks_.find(pack(bx, by, bz));
   }
-  void rehash(std::size_t cap);
 
   float cell_ = 1.0f;
   float inv_cell_ = 1.0f;
-  uint64_t mask_ = 0;
   int max_occ_ = 0;
-  std::vector<uint64_t> keys_;  // open addressing: brick keys ...
-  std::vector<int32_t> bricks_; // ... and their brick numbers
-  std::vector<std::array<int64_t, 3>> brick_coords_;
+  BrickTable bricks_;                               // the shared numbering
   std::vector<int32_t> brick_cells_;                // 64 per brick: cell number or -1
   std::vector<std::pair<uint64_t, int32_t>> order_; // bricks by Morton code
   std::vector<std::array<int64_t, 3>> coords_;
   std::vector<int32_t> start_;   // num_cells + 1 offsets into entries_
   std::vector<int32_t> slot_of_; // per point: brick * 64 + local
-  // One worker's bricks while building: its own table, its numbering of the
-  // bricks, its points per slot (then where they go), and the map to the
+  // One worker's bricks while building: its own table and numbering, its
+  // points per slot (then where they go), and the maps to and from the
   // shared numbering.
   struct WorkerBricks {
-    std::vector<uint64_t> keys;                 // open addressing: brick keys ...
-    std::vector<int32_t> ids;                   // ... and their numbers here
-    std::vector<uint64_t> found;                // keys, by number here
-    std::vector<std::array<int64_t, 3>> coords; // brick coordinates, by number here
-    std::vector<int32_t> count;                 // per slot here: points, then fill position
-    std::vector<int32_t> global;                // number here -> shared number
-    std::vector<int32_t> local;                 // shared number -> number here, or -1
-    int32_t find_or_add(uint64_t key, const std::array<int64_t, 3> &at);
+    BrickTable table;
+    std::vector<int32_t> count;  // per slot here: points, then fill position
+    std::vector<int32_t> global; // number here -> shared number
+    std::vector<int32_t> local;  // shared number -> number here, or -1
   };
   std::vector<WorkerBricks> worker_bricks_;
   std::vector<Entry> entries_;
