@@ -419,3 +419,56 @@ TEST(Resample, LongEdgeWhoseMidpointWouldLieNextToACornerIsFlippedNotSplit) {
     EXPECT_LE(measure(s).max_edge, 1.0f);
   }
 }
+
+namespace {
+// Flat patch, normals +z: interior points i = 0 and j = 1 (edge of length
+// `edge` on the x axis) and the tip b = 2, of valence 3, inside triangle
+// (i, j, c): c = 3 is linked to both ends without a triangle on the edge, so
+// the link condition refuses the fuse, and the flip to (a, b), 1.45 long, is
+// refused too.
+Surface tip_behind_an_edge(float edge) {
+  const int32_t i = 0, j = 1, b = 2, c = 3, a = 4, p1 = 5, p2 = 6, p3 = 7, q3 = 8, q2 = 9, q1 = 10;
+  const float m = 0.5f * edge;
+  const std::vector<glm::vec3> v = {
+      {0.0f, 0.0f, 0.0f},        {edge, 0.0f, 0.0f},       {m, 0.55f, 0.0f},
+      {m, 1.1f, 0.0f},           {m, -0.9f, 0.0f},         {-0.5f, 0.6f, 0.0f},
+      {-0.7f, 0.0f, 0.0f},       {-0.5f, -0.6f, 0.0f},     {edge + 0.5f, -0.6f, 0.0f},
+      {edge + 0.7f, 0.0f, 0.0f}, {edge + 0.5f, 0.6f, 0.0f}};
+  const std::vector<std::array<int32_t, 3>> f = {{i, j, b},   {i, b, c},   {j, c, b},   {i, c, p1},
+                                                 {i, p1, p2}, {i, p2, p3}, {i, p3, a},  {i, a, j},
+                                                 {j, a, q3},  {j, q3, q2}, {j, q2, q1}, {j, q1, c}};
+  return Surface::from_triangles(v, f, Params{});
+}
+} // namespace
+
+TEST(Resample, ShortEdgeBehindAThinTipIsFusedAfterTheTipGoes) {
+  // Edge 0.2, below 0.5 r_min. The tip is removed first; into i where i
+  // stands is the only way (the midpoint of (i, b) brings i nearer j, b's
+  // position is 1.5 r_max from a), and it keeps i's edge to j as short as it
+  // is, which the fuse's own guard (no edge shorter than the one fused, i-b)
+  // refuses.
+  Surface s = tip_behind_an_edge(0.2f);
+  const int32_t i = 0, j = 1, b = 2;
+  ASSERT_EQ(s.num_points(), 11);
+  ASSERT_FALSE(s.is_boundary(i) || s.is_boundary(j) || s.is_boundary(b));
+  ASSERT_EQ(s.valence(b), 3);
+  {
+    Surface t = s;
+    ASSERT_EQ(collapse_edge(t, i, j), CollapseVeto::Link);
+    ASSERT_NE(collapse_edge(t, i, b, 1.5f), CollapseVeto::None);
+    ASSERT_FALSE(flip_edge(t, i, j));
+  }
+  StepStats st;
+  resample(s, st);
+  EXPECT_GE(st.fused, 2); // the tip, then the edge
+  const CheckReport rep = measure(s);
+  EXPECT_GE(rep.min_edge, 0.5 * s.params().r_min);
+  EXPECT_LE(rep.max_edge, s.params().r_max);
+  EXPECT_EQ(rep.components, 1);
+  // Still an oriented disc: no triangle turned over.
+  for (const auto &t : s.triangle_list()) {
+    const glm::vec3 &x = s.positions()[t[0]], &y = s.positions()[t[1]], &z = s.positions()[t[2]];
+    EXPECT_GT(glm::cross(y - x, z - x).z, 0.0f);
+  }
+  EXPECT_EQ(s.num_points() - s.num_edges() + static_cast<int64_t>(s.triangle_list().size()), 1);
+}

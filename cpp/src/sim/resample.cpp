@@ -731,20 +731,42 @@ void fuse_pass(Surface &s, float stretch, std::vector<int32_t> &touched, StepSta
         continue;
       }
       // Remedies for a refused fuse. A valence-3 point opposite the edge (a
-      // thin tip, where the link condition fails) is removed into an endpoint
-      // first.
+      // thin tip, where the link condition fails) is removed into an end of
+      // the edge first. Below 0.5 r_min (what check() rejects), the tip may
+      // also go into its third neighbour, and its removal may leave edges as
+      // short as (keep, drop), which is fused right after; above, a tip is
+      // kept rather than cut for an edge check() accepts (it may be the apex
+      // of a thorn).
       auto remove_tip = [&] {
-        for (int32_t v : {s.left_of(keep, drop), s.right_of(keep, drop)})
-          if (v >= 0 && !s.is_boundary(v) && s.valence(v) == 3 &&
-              collapse_edge(s, keep, v, stretch) == CollapseVeto::None) {
-            ++stats.fused;
-            touched.push_back(keep);
-            return true;
-          }
+        const float l2 = length2(P[keep] - P[drop]);
+        const bool rejected = l2 < 0.25f * rmin2;
+        // (keep, drop) itself must pass the guard when the tip goes into an
+        // end of it that stays put.
+        const float floor2 = rejected ? 0.98f * l2 : -1.0f;
+        for (int32_t v : {s.left_of(keep, drop), s.right_of(keep, drop)}) {
+          if (v < 0 || s.is_boundary(v) || s.valence(v) != 3)
+            continue;
+          int32_t third = -1;
+          if (rejected)
+            for (int32_t x : s.ring(v))
+              if (x != keep && x != drop)
+                third = x;
+          for (int32_t x : {keep, rejected ? drop : -1, third})
+            if (x >= 0 && collapse_edge(s, x, v, stretch, floor2) == CollapseVeto::None) {
+              ++stats.fused;
+              touched.push_back(keep);
+              touched.push_back(drop);
+              return true;
+            }
+        }
         return false;
       };
-      if (remove_tip())
+      if (remove_tip()) {
+        if (s.has_edge(keep, drop) && length2(P[keep] - P[drop]) < limit2 &&
+            collapse_edge(s, keep, drop, stretch) == CollapseVeto::None)
+          fused();
         continue;
+      }
       // The boundary remedies below each remove a point near (keep, drop).
       auto removed = [&] {
         ++stats.fused;
