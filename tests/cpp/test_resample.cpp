@@ -6,6 +6,7 @@
 
 #include "fixtures.hpp"
 #include "velogrow/core/errors.hpp"
+#include "velogrow/io/surface_file.hpp"
 #include "velogrow/sim/resample.hpp"
 #include "velogrow/surface/check.hpp"
 
@@ -471,4 +472,27 @@ TEST(Resample, ShortEdgeBehindAThinTipIsFusedAfterTheTipGoes) {
     EXPECT_GT(glm::cross(y - x, z - x).z, 0.0f);
   }
   EXPECT_EQ(s.num_points() - s.num_edges() + static_cast<int64_t>(s.triangle_list().size()), 1);
+}
+
+TEST(Resample, EdgeThatTheStrictPassLeavesBelowHalfRminGetsAnotherPass) {
+  // A 50-point disc of the stress sweep (./dev stress, seed 2: a smooth
+  // field shearing it by up to 0.3 per step), saved just before the
+  // resampling where it failed: a long edge across a thin quad, whose
+  // opposite corners both lie near its midpoint, is split (the flip to those
+  // corners would be shorter than r_min); the strict pass fuses the midpoint
+  // into one corner, which leaves the two corners 0.44 r_min apart, and
+  // only a fuse that may stretch edges (then the splits after it) can take
+  // that edge. A further pass, for edges below 0.5 r_min only, does.
+  Surface s = load_surface(VELOGROW_TEST_DATA "/sheared_disc_before_resample.vgt");
+  ASSERT_EQ(s.num_points(), 50);
+  // Edges longer than r_max after the move, none below 0.5 r_min yet.
+  ASSERT_GT(measure(s).max_edge, s.params().r_max);
+  ASSERT_GT(measure(s).min_edge, 0.6 * s.params().r_min);
+  StepStats st;
+  resample(s, st);
+  const CheckReport rep = measure(s);
+  EXPECT_GE(rep.min_edge, 0.5 * s.params().r_min);
+  EXPECT_LE(rep.max_edge, s.params().r_max);
+  EXPECT_EQ(rep.problem, "");
+  EXPECT_EQ(rep.components, 1);
 }

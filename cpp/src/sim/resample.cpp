@@ -16,6 +16,9 @@ namespace {
 // How far past r_max a fuse may stretch an edge (the spawn pass that follows
 // splits it). 1.5 keeps the halves of a split (0.75 r_max) clear of r_min.
 constexpr float kFuseStretch = 1.5f;
+// Extra resampling passes, each only for the edges below 0.5 r_min that the
+// pass before left.
+constexpr int kRepairPasses = 2;
 // Rounds of a fuse pass: the first over all short edges, the others over
 // edges below 0.5 r_min that the round before left.
 constexpr int kFuseRounds = 4;
@@ -675,9 +678,10 @@ bool cap_thin_neck(Surface &s, int32_t i, int32_t j, std::vector<int32_t> &touch
 
 // Fuses short edges, shortest first: those touching the listed points
 // (`around`), or else the given short edges of the whole surface.
+// Appends to `left` (if given) the edges below 0.5 r_min it could not take.
 void fuse_pass(Surface &s, float stretch, std::vector<int32_t> &touched, StepStats &stats,
                bool count_refused, const std::vector<int32_t> *around,
-               std::vector<EdgeLen> *shorts = nullptr) {
+               std::vector<EdgeLen> *shorts = nullptr, std::vector<EdgeLen> *left = nullptr) {
   const float rmin2 = s.params().r_min * s.params().r_min;
   const auto &P = s.positions();
   std::vector<EdgeLen> edges;
@@ -819,6 +823,8 @@ void fuse_pass(Surface &s, float stretch, std::vector<int32_t> &touched, StepSta
       }
       if (count_refused && round == 0)
         ++stats.refused_fuses;
+      if (left && length2(P[e.i] - P[e.j]) < 0.25f * rmin2)
+        left->push_back(e);
     }
     again.assign(touched.begin() + static_cast<std::ptrdiff_t>(mark), touched.end());
     std::sort(again.begin(), again.end());
@@ -835,6 +841,7 @@ void resample(Surface &s, StepStats &stats) {
 
 void resample(Surface &s, StepStats &stats, Workers workers, const std::vector<int32_t> *to_scan) {
   const float rmax2 = s.params().r_max * s.params().r_max;
+  const float rmin2 = s.params().r_min * s.params().r_min;
   const auto &P = s.positions();
   std::vector<int32_t> touched;
   std::vector<EdgeLen> edges;
@@ -850,81 +857,102 @@ void resample(Surface &s, StepStats &stats, Workers workers, const std::vector<i
   // would find.
   std::vector<EdgeLen> shorts, longs;
   collect_edges(s, shorts, longs, workers, to_scan);
-  fuse_pass(s, kFuseStretch, touched, stats, false, nullptr, &shorts);
-  // Spawn: longest first; new edges all touch new points, so later rounds
-  // rescan only those.
-  std::vector<int32_t> scan, spawned;
   std::vector<EdgeLen> deferred; // splits the valence cap refused
-  bool full = true;
-  for (int round = 0; round < 32; ++round) {
-    edges.clear();
-    // The long edges of v (both ways; duplicates go after sorting).
-    auto consider = [&](int32_t v) {
-      for (int32_t w : s.ring(v)) {
-        const float l2 = length2(P[v] - P[w]);
-        if (l2 > rmax2)
-          edges.push_back({l2, std::min(v, w), std::max(v, w)});
-      }
-    };
-    if (full) {
-      for (const auto &e : longs)
-        if (!s.is_dead(e.i) && !s.is_dead(e.j) && s.has_edge(e.i, e.j)) {
-          const float l2 = length2(P[e.i] - P[e.j]);
+  // Edges below 0.5 r_min (which check() rejects) that a pass's fuses
+  // refused.
+  std::vector<EdgeLen> left;
+  for (int pass = 0; pass <= kRepairPasses; ++pass) {
+    if (pass > 0) {
+      // Another pass for those: typically a fuse of the strict pass joined
+      // two corners of a thin quad, which only a stretching fuse (and the
+      // splits after it) can take. Its long edges are among the points it
+      // touches.
+      shorts.clear();
+      longs.clear();
+      for (const auto &e : left)
+        if (!s.is_dead(e.i) && !s.is_dead(e.j) && s.has_edge(e.i, e.j) &&
+            length2(P[e.i] - P[e.j]) < 0.25f * rmin2)
+          shorts.push_back({length2(P[e.i] - P[e.j]), e.i, e.j});
+      if (shorts.empty())
+        break;
+      left.clear();
+      touched.clear();
+    }
+    fuse_pass(s, kFuseStretch, touched, stats, false, nullptr, &shorts, &left);
+    // Spawn: longest first; new edges all touch new points, so later rounds
+    // rescan only those.
+    std::vector<int32_t> scan, spawned;
+    bool full = true;
+    for (int round = 0; round < 32; ++round) {
+      edges.clear();
+      // The long edges of v (both ways; duplicates go after sorting).
+      auto consider = [&](int32_t v) {
+        for (int32_t w : s.ring(v)) {
+          const float l2 = length2(P[v] - P[w]);
           if (l2 > rmax2)
-            edges.push_back({l2, e.i, e.j});
+            edges.push_back({l2, std::min(v, w), std::max(v, w)});
         }
-      for (int32_t v : touched)
-        if (!s.is_dead(v))
+      };
+      if (full) {
+        for (const auto &e : longs)
+          if (!s.is_dead(e.i) && !s.is_dead(e.j) && s.has_edge(e.i, e.j)) {
+            const float l2 = length2(P[e.i] - P[e.j]);
+            if (l2 > rmax2)
+              edges.push_back({l2, e.i, e.j});
+          }
+        for (int32_t v : touched)
+          if (!s.is_dead(v))
+            consider(v);
+      } else {
+        for (int32_t v : scan)
           consider(v);
-    } else {
-      for (int32_t v : scan)
-        consider(v);
-    }
-    if (edges.empty())
-      break;
-    sort_unique(edges, true);
-    scan.clear();
-    for (const auto &e : edges) {
-      if (!s.has_edge(e.i, e.j))
-        continue;
-      // A midpoint spawned in a triangle obtuse at its opposite corner lands
-      // within r_min of that corner (inside the edge's diametral circle);
-      // when the quad allows it, flip the edge to the two opposite corners
-      // instead (the Delaunay choice; flip_edge keeps the new edge within
-      // [r_min, r_max] and the quad flat). Not in the thesis, which always
-      // splits.
-      if (split_lands_near_a_corner(s, e.i, e.j) && flip_edge(s, e.i, e.j)) {
-        ++stats.flipped;
-        for (int32_t v : {e.i, e.j})
-          touched.push_back(v);
-        continue;
       }
-      const int32_t m = split_edge(s, e.i, e.j);
-      if (m < 0) {
-        ++stats.deferred_splits;
-        deferred.push_back(e);
-        continue;
+      if (edges.empty())
+        break;
+      sort_unique(edges, true);
+      scan.clear();
+      for (const auto &e : edges) {
+        if (!s.has_edge(e.i, e.j))
+          continue;
+        // A midpoint spawned in a triangle obtuse at its opposite corner lands
+        // within r_min of that corner (inside the edge's diametral circle);
+        // when the quad allows it, flip the edge to the two opposite corners
+        // instead (the Delaunay choice; flip_edge keeps the new edge within
+        // [r_min, r_max] and the quad flat). Not in the thesis, which always
+        // splits.
+        if (split_lands_near_a_corner(s, e.i, e.j) && flip_edge(s, e.i, e.j)) {
+          ++stats.flipped;
+          for (int32_t v : {e.i, e.j})
+            touched.push_back(v);
+          continue;
+        }
+        const int32_t m = split_edge(s, e.i, e.j);
+        if (m < 0) {
+          ++stats.deferred_splits;
+          deferred.push_back(e);
+          continue;
+        }
+        ++stats.spawned;
+        scan.push_back(m);
+        spawned.push_back(m);
+        touched.push_back(m);
+        for (int32_t w : s.ring(m))
+          touched.push_back(w);
       }
-      ++stats.spawned;
-      scan.push_back(m);
-      spawned.push_back(m);
-      touched.push_back(m);
-      for (int32_t w : s.ring(m))
-        touched.push_back(w);
+      full = false;
+      if (scan.empty())
+        break;
     }
-    full = false;
-    if (scan.empty())
-      break;
-  }
 
-  // A midpoint spawned in an obtuse triangle lands next to the opposite
-  // corner; slide such points tangentially to their ring's centre (when that
-  // keeps every edge within r_max and no triangle turns over) before the
-  // strict fuse pass.
-  for (int32_t m : spawned)
-    centre_spawned_point(s, m);
-  fuse_pass(s, 1.0f, touched, stats, true, &spawned);
-  flip_around(s, touched, stats);
+    // A midpoint spawned in an obtuse triangle lands next to the opposite
+    // corner; slide such points tangentially to their ring's centre (when that
+    // keeps every edge within r_max and no triangle turns over) before the
+    // strict fuse pass.
+    for (int32_t m : spawned)
+      centre_spawned_point(s, m);
+    fuse_pass(s, 1.0f, touched, stats, true, &spawned, nullptr, &left);
+    flip_around(s, touched, stats);
+  }
   // The fuses and flips since may have lowered the valence that refused a
   // split; one more try, so the edge is not left long until the next step.
   for (const auto &e : deferred)
