@@ -51,6 +51,8 @@ bool flip_improves_valence(const Surface &s, int32_t i, int32_t j);
 /// left is fused in a further round; one on a neck (a 3-cycle bounding no
 /// triangle, which the link condition never lets fuse) that cuts off a small
 /// tip has the tip removed (its points count as fused) and the neck capped.
+/// An edge below 0.5 r_min that the fuses could not take gets up to two
+/// more such rounds, for those edges only.
 void resample(Surface &s, StepStats &stats);
 /// The same, its parallel edge scan on these workers (the step passes its
 /// pool). Given `to_scan`, the scan for short and long edges looks only at the
