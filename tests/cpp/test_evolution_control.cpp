@@ -176,3 +176,39 @@ TEST(EvolutionControl, ScanListHasAPointHeldOnlyAfterTheJudging) {
   expect_scan_covers_every_edge_out_of_range(s, r, out_of_range);
   EXPECT_EQ(out_of_range, 1);
 }
+
+TEST(EvolutionControl, ScanListHasNeighboursThatBothMovedByTheirVelocityAlone) {
+  // Two facing sheets of spacing 0.6, 0.9 apart. Neighbours i and k of the
+  // lower one slide toward each other (0.06 each) and, with relaxation, are
+  // also lifted 0.3 toward the upper sheet: within reach of it, so both full
+  // moves are refused and both points move by their velocity alone. Each
+  // one's guard had the other lifted, 0.57 away; their edge ends 0.48 long.
+  // Only listing a point that fell back to its velocity covers that edge.
+  Surface bottom = velogrow::testing::grid_patch(8, 8, 0.6f, -0.45f, false);
+  Surface top = velogrow::testing::grid_patch(8, 8, 0.6f, 0.45f, true);
+  std::vector<glm::vec3> v;
+  std::vector<std::array<int32_t, 3>> f;
+  for (const Surface *part : {&bottom, &top}) {
+    const auto off = static_cast<int32_t>(v.size());
+    for (int32_t i = 0; i < part->num_points(); ++i)
+      v.push_back(part->positions()[i]);
+    for (auto t : part->triangle_list())
+      f.push_back({t[0] + off, t[1] + off, t[2] + off});
+  }
+  Surface s = Surface::from_triangles(v, f, Params{});
+  const auto n = static_cast<std::size_t>(s.num_points());
+  const std::size_t i = 4 * 9 + 4, k = i + 1; // (4, 4) and (5, 4) of the lower sheet
+  ASSERT_TRUE(s.has_edge(static_cast<int32_t>(i), static_cast<int32_t>(k)));
+  std::vector<glm::vec3> disp(n, glm::vec3(0.0f)), vel(n, glm::vec3(0.0f));
+  vel[i] = {0.06f, 0.0f, 0.0f};
+  vel[k] = {-0.06f, 0.0f, 0.0f};
+  disp[i] = vel[i] + glm::vec3(0.0f, 0.0f, 0.3f);
+  disp[k] = vel[k] + glm::vec3(0.0f, 0.0f, 0.3f);
+  const MoveResult r = move(s, disp, vel, 1);
+  ASSERT_EQ(r.held, 0);
+  ASSERT_EQ(r.moved_without_relaxation, 2);
+  ASSERT_NEAR(glm::length(r.after[i] - r.after[k]), 0.48f, 1e-5f);
+  int64_t out_of_range = 0;
+  expect_scan_covers_every_edge_out_of_range(s, r, out_of_range);
+  EXPECT_EQ(out_of_range, 1);
+}

@@ -325,10 +325,11 @@ int64_t controlled_move(Surface &s, std::span<const glm::vec3> disp, const glm::
         held[static_cast<std::size_t>(i)] = static_cast<uint8_t>(why);
         held_list.push_back(i);
       }
-      // A held point's edges are not where its neighbours' guards had them;
-      // a moved one's are where its own guard had them, for the destination
-      // it took.
-      if (to_scan && (!ok || edge_lo2 < in_lo2 || edge_hi2 > in_hi2))
+      // A held point's edges are not where its neighbours' guards had them,
+      // nor are those of one that moved by its velocity alone (two such
+      // neighbours each had the other at its full move); a point that made
+      // its full move has its edges where its own guard had them.
+      if (to_scan && (!ok || dest != full || edge_lo2 < in_lo2 || edge_hi2 > in_hi2))
         scan_list.push_back(i);
     }
   });

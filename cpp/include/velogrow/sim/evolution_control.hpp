@@ -89,10 +89,11 @@ struct EvolutionScratch {
 /// If `to_scan` is given, it receives (in no order, maybe repeated) at least
 /// one end of every edge outside [r_min, r_max] after the move: the fold
 /// guard has a moving point's edges where it and its neighbours are going,
-/// which is where they end unless a neighbour is held (that neighbour is
-/// listed), so besides the points whose guard saw an edge out of range only
-/// the held points and those with no displacement are listed. Resampling
-/// then scans these instead of every edge.
+/// which is where they end unless a neighbour is held or moved by vel_only
+/// instead (that neighbour is listed), so besides the points whose guard saw
+/// an edge out of range only the held points, those that moved by vel_only
+/// and those with no displacement are listed. Resampling then scans these
+/// instead of every edge.
 int64_t controlled_move(Surface &s, std::span<const glm::vec3> disp, const glm::vec3 *vel_only,
                         const SpatialHash &grid, float reach, float floor, float max_move,
                         Workers workers, EvolutionScratch &scratch, std::vector<uint8_t> &held,
