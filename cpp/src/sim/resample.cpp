@@ -833,6 +833,81 @@ void fuse_pass(Surface &s, float stretch, std::vector<int32_t> &touched, StepSta
   }
 }
 
+// Spawns (or flips) every edge longer than r_max, longest first: those of
+// `longs` still there and long, and those of the touched points; new edges
+// all touch new points, so later rounds rescan only those. Appends the
+// spawned points to `spawned` (they and their neighbours to `touched`) and
+// the splits the valence cap refused to `deferred`.
+void spawn_pass(Surface &s, StepStats &stats, const std::vector<EdgeLen> &longs,
+                std::vector<int32_t> &touched, std::vector<int32_t> &spawned,
+                std::vector<EdgeLen> &deferred) {
+  const float rmax2 = s.params().r_max * s.params().r_max;
+  const auto &P = s.positions();
+  std::vector<EdgeLen> edges;
+  std::vector<int32_t> scan;
+  bool full = true;
+  for (int round = 0; round < 32; ++round) {
+    edges.clear();
+    // The long edges of v (both ways; duplicates go after sorting).
+    auto consider = [&](int32_t v) {
+      for (int32_t w : s.ring(v)) {
+        const float l2 = length2(P[v] - P[w]);
+        if (l2 > rmax2)
+          edges.push_back({l2, std::min(v, w), std::max(v, w)});
+      }
+    };
+    if (full) {
+      for (const auto &e : longs)
+        if (!s.is_dead(e.i) && !s.is_dead(e.j) && s.has_edge(e.i, e.j)) {
+          const float l2 = length2(P[e.i] - P[e.j]);
+          if (l2 > rmax2)
+            edges.push_back({l2, e.i, e.j});
+        }
+      for (int32_t v : touched)
+        if (!s.is_dead(v))
+          consider(v);
+    } else {
+      for (int32_t v : scan)
+        consider(v);
+    }
+    if (edges.empty())
+      break;
+    sort_unique(edges, true);
+    scan.clear();
+    for (const auto &e : edges) {
+      if (!s.has_edge(e.i, e.j))
+        continue;
+      // A midpoint spawned in a triangle obtuse at its opposite corner lands
+      // within r_min of that corner (inside the edge's diametral circle);
+      // when the quad allows it, flip the edge to the two opposite corners
+      // instead (the Delaunay choice; flip_edge keeps the new edge within
+      // [r_min, r_max] and the quad flat). Not in the thesis, which always
+      // splits.
+      if (split_lands_near_a_corner(s, e.i, e.j) && flip_edge(s, e.i, e.j)) {
+        ++stats.flipped;
+        for (int32_t v : {e.i, e.j})
+          touched.push_back(v);
+        continue;
+      }
+      const int32_t m = split_edge(s, e.i, e.j);
+      if (m < 0) {
+        ++stats.deferred_splits;
+        deferred.push_back(e);
+        continue;
+      }
+      ++stats.spawned;
+      scan.push_back(m);
+      spawned.push_back(m);
+      touched.push_back(m);
+      for (int32_t w : s.ring(m))
+        touched.push_back(w);
+    }
+    full = false;
+    if (scan.empty())
+      break;
+  }
+}
+
 } // namespace
 
 void resample(Surface &s, StepStats &stats) {
@@ -844,7 +919,6 @@ void resample(Surface &s, StepStats &stats, Workers workers, const std::vector<i
   const float rmin2 = s.params().r_min * s.params().r_min;
   const auto &P = s.positions();
   std::vector<int32_t> touched;
-  std::vector<EdgeLen> edges;
 
   // Fuse first, letting a fuse stretch edges up to kFuseStretch x r_max so a
   // compressed region can always fuse; the spawn pass then splits what was
@@ -879,70 +953,8 @@ void resample(Surface &s, StepStats &stats, Workers workers, const std::vector<i
       touched.clear();
     }
     fuse_pass(s, kFuseStretch, touched, stats, false, nullptr, &shorts, &left);
-    // Spawn: longest first; new edges all touch new points, so later rounds
-    // rescan only those.
-    std::vector<int32_t> scan, spawned;
-    bool full = true;
-    for (int round = 0; round < 32; ++round) {
-      edges.clear();
-      // The long edges of v (both ways; duplicates go after sorting).
-      auto consider = [&](int32_t v) {
-        for (int32_t w : s.ring(v)) {
-          const float l2 = length2(P[v] - P[w]);
-          if (l2 > rmax2)
-            edges.push_back({l2, std::min(v, w), std::max(v, w)});
-        }
-      };
-      if (full) {
-        for (const auto &e : longs)
-          if (!s.is_dead(e.i) && !s.is_dead(e.j) && s.has_edge(e.i, e.j)) {
-            const float l2 = length2(P[e.i] - P[e.j]);
-            if (l2 > rmax2)
-              edges.push_back({l2, e.i, e.j});
-          }
-        for (int32_t v : touched)
-          if (!s.is_dead(v))
-            consider(v);
-      } else {
-        for (int32_t v : scan)
-          consider(v);
-      }
-      if (edges.empty())
-        break;
-      sort_unique(edges, true);
-      scan.clear();
-      for (const auto &e : edges) {
-        if (!s.has_edge(e.i, e.j))
-          continue;
-        // A midpoint spawned in a triangle obtuse at its opposite corner lands
-        // within r_min of that corner (inside the edge's diametral circle);
-        // when the quad allows it, flip the edge to the two opposite corners
-        // instead (the Delaunay choice; flip_edge keeps the new edge within
-        // [r_min, r_max] and the quad flat). Not in the thesis, which always
-        // splits.
-        if (split_lands_near_a_corner(s, e.i, e.j) && flip_edge(s, e.i, e.j)) {
-          ++stats.flipped;
-          for (int32_t v : {e.i, e.j})
-            touched.push_back(v);
-          continue;
-        }
-        const int32_t m = split_edge(s, e.i, e.j);
-        if (m < 0) {
-          ++stats.deferred_splits;
-          deferred.push_back(e);
-          continue;
-        }
-        ++stats.spawned;
-        scan.push_back(m);
-        spawned.push_back(m);
-        touched.push_back(m);
-        for (int32_t w : s.ring(m))
-          touched.push_back(w);
-      }
-      full = false;
-      if (scan.empty())
-        break;
-    }
+    std::vector<int32_t> spawned;
+    spawn_pass(s, stats, longs, touched, spawned, deferred);
 
     // A midpoint spawned in an obtuse triangle lands next to the opposite
     // corner; slide such points tangentially to their ring's centre (when that
