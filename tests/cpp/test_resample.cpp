@@ -443,11 +443,11 @@ Surface tip_behind_an_edge(float edge) {
 } // namespace
 
 TEST(Resample, ShortEdgeBehindAThinTipIsFusedAfterTheTipGoes) {
-  // Edge 0.2, below 0.5 r_min. The tip is removed first; into i where i
-  // stands is the only way (the midpoint of (i, b) brings i nearer j, b's
-  // position is 1.5 r_max from a), and it keeps i's edge to j as short as it
-  // is, which the fuse's own guard (no edge shorter than the one fused, i-b)
-  // refuses.
+  // Edge 0.2, below 0.5 r_min. The tip is removed first, into i where i
+  // stands. The fuse's own guard (no edge shorter than the one fused, i-b)
+  // refuses that, as (i, j) is shorter, and the other places for i as well:
+  // the midpoint of (i, b) brings i nearer j, and at b, i would be as near j
+  // as b was. Below 0.5 r_min the removal may keep (i, j) as it is.
   Surface s = tip_behind_an_edge(0.2f);
   const int32_t i = 0, j = 1, b = 2;
   ASSERT_EQ(s.num_points(), 11);

@@ -735,12 +735,12 @@ void fuse_pass(Surface &s, float stretch, std::vector<int32_t> &touched, StepSta
         continue;
       }
       // Remedies for a refused fuse. A valence-3 point opposite the edge (a
-      // thin tip, where the link condition fails) is removed into an end of
-      // the edge first. Below 0.5 r_min (what check() rejects), the tip may
-      // also go into its third neighbour, and its removal may leave edges as
-      // short as (keep, drop), which is fused right after; above, a tip is
-      // kept rather than cut for an edge check() accepts (it may be the apex
-      // of a thorn).
+      // thin tip, where the link condition fails) is removed into `keep`
+      // first. Below 0.5 r_min (what check() rejects), the tip may also go
+      // into `drop` or its third neighbour, and its removal may leave edges
+      // as short as (keep, drop), which is fused right after; above, a tip
+      // is kept rather than cut for an edge check() accepts (it may be the
+      // apex of a thorn).
       auto remove_tip = [&] {
         const float l2 = length2(P[keep] - P[drop]);
         const bool rejected = l2 < 0.25f * rmin2;
