@@ -80,11 +80,13 @@ inline Surface grid_patch(int nx, int ny, float h, float z0 = 0.0f, bool flip = 
   return Surface::from_triangles(v, f, p);
 }
 
-/// Two 12 x 12 grids of side 0.7 facing each other at z = +-half_gap (the
-/// thesis' figure 4.12 case): one surface of two components.
-inline Surface facing_sheets(float half_gap = 2.0f, const Params &p = {}) {
-  Surface top = grid_patch(12, 12, 0.7f, half_gap, true, p);
-  Surface bottom = grid_patch(12, 12, 0.7f, -half_gap, false, p);
+/// Two cells x cells grids of side h facing each other at z = +-half_gap
+/// (by default the thesis' figure 4.12 case): one surface of two components,
+/// the lower grid's points first.
+inline Surface facing_sheets(float half_gap = 2.0f, const Params &p = {}, float h = 0.7f,
+                             int cells = 12) {
+  Surface top = grid_patch(cells, cells, h, half_gap, true, p);
+  Surface bottom = grid_patch(cells, cells, h, -half_gap, false, p);
   std::vector<glm::vec3> v;
   std::vector<std::array<int32_t, 3>> f;
   for (const Surface *s : {&bottom, &top}) {

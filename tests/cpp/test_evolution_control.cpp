@@ -184,18 +184,7 @@ TEST(EvolutionControl, ScanListHasNeighboursThatBothMovedByTheirVelocityAlone) {
   // moves are refused and both points move by their velocity alone. Each
   // one's guard had the other lifted, 0.57 away; their edge ends 0.48 long.
   // Only listing a point that fell back to its velocity covers that edge.
-  Surface bottom = velogrow::testing::grid_patch(8, 8, 0.6f, -0.45f, false);
-  Surface top = velogrow::testing::grid_patch(8, 8, 0.6f, 0.45f, true);
-  std::vector<glm::vec3> v;
-  std::vector<std::array<int32_t, 3>> f;
-  for (const Surface *part : {&bottom, &top}) {
-    const auto off = static_cast<int32_t>(v.size());
-    for (int32_t i = 0; i < part->num_points(); ++i)
-      v.push_back(part->positions()[i]);
-    for (auto t : part->triangle_list())
-      f.push_back({t[0] + off, t[1] + off, t[2] + off});
-  }
-  Surface s = Surface::from_triangles(v, f, Params{});
+  Surface s = velogrow::testing::facing_sheets(0.45f, Params{}, 0.6f, 8);
   const auto n = static_cast<std::size_t>(s.num_points());
   const std::size_t i = 4 * 9 + 4, k = i + 1; // (4, 4) and (5, 4) of the lower sheet
   ASSERT_TRUE(s.has_edge(static_cast<int32_t>(i), static_cast<int32_t>(k)));
