@@ -8,6 +8,7 @@
 #include <glm/geometric.hpp>
 
 #include "velogrow/sim/parallel.hpp"
+#include "velogrow/surface/neck.hpp"
 
 namespace velogrow {
 
@@ -558,12 +559,11 @@ bool reroute_boundary(Surface &s, int32_t u, int32_t v) {
 // Caps a neck too thin for the sampling. For an edge (i, j) shorter than
 // 0.5 r_min, a common neighbour x not opposite the edge closes a 3-cycle that
 // bounds no triangle, so the link condition refuses the fuse for good. When
-// one side of that cycle is a small disc (a tip of at most kMaxTip points),
+// one side of that cycle is a small disc (a tip of at most kMaxNeckTip points),
 // its points are removed and the cycle becomes a triangle; the fuse can then
 // go on. Returns true if the neck was capped.
 bool cap_thin_neck(Surface &s, int32_t i, int32_t j, std::vector<int32_t> &touched,
                    StepStats &stats) {
-  constexpr int kMaxTip = 48;
   const auto &P = s.positions();
   const float rmin2 = s.params().r_min * s.params().r_min;
   if (s.is_boundary(i) || s.is_boundary(j) || length2(P[i] - P[j]) >= 0.25f * rmin2)
@@ -586,25 +586,7 @@ bool cap_thin_neck(Surface &s, int32_t i, int32_t j, std::vector<int32_t> &touch
   };
   auto grow = [&](int32_t p, int32_t q, int32_t r, Side &side) {
     side = {p, q, r, {}};
-    const auto rp = s.ring(p);
-    const int n = static_cast<int>(rp.size());
-    const int k = s.find_in_ring(p, q);
-    const int32_t seed = rp[(k + 1) % n];
-    if (seed == r)
-      return false;
-    std::vector<int32_t> &pts = side.pts;
-    pts.push_back(seed);
-    for (std::size_t h = 0; h < pts.size(); ++h) {
-      if (s.is_boundary(pts[h]))
-        return false;
-      for (int32_t w : s.ring(pts[h]))
-        if (w != i && w != j && w != x && std::find(pts.begin(), pts.end(), w) == pts.end()) {
-          if (static_cast<int>(pts.size()) >= kMaxTip)
-            return false;
-          pts.push_back(w);
-        }
-    }
-    return true;
+    return neck_side(s, p, q, r, kMaxNeckTip, side.pts);
   };
   Side sides[2];
   const bool ok0 = grow(i, j, x, sides[0]), ok1 = grow(i, x, j, sides[1]);
