@@ -113,6 +113,8 @@ void bind_params(py::module_ &m) {
       .def_readonly("max_edge", &CheckReport::max_edge)
       .def_readonly("mean_edge", &CheckReport::mean_edge)
       .def_readonly("short_edges", &CheckReport::short_edges)
+      .def_readonly("waist_edges", &CheckReport::waist_edges,
+                    "Edges below 0.5 r_min on a waist (a neck with big sides), tolerated.")
       .def_readonly("long_edges", &CheckReport::long_edges)
       .def_readonly("max_valence", &CheckReport::max_valence)
       .def_readonly("min_valence", &CheckReport::min_valence)
@@ -125,6 +127,7 @@ void bind_params(py::module_ &m) {
         return "CheckReport(points=" + std::to_string(r.num_points) +
                ", edges=" + std::to_string(r.num_edges) + ", edge=[" + std::to_string(r.min_edge) +
                ", " + std::to_string(r.max_edge) + "], short=" + std::to_string(r.short_edges) +
+               (r.waist_edges ? " (on a waist " + std::to_string(r.waist_edges) + ")" : "") +
                ", valence max=" + std::to_string(r.max_valence) +
                " mean=" + std::to_string(r.mean_valence) +
                ", components=" + std::to_string(r.components) +

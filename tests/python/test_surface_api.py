@@ -1,6 +1,7 @@
 """Constructors, topology invariants and the zero-copy array views."""
 
 import copy
+import pathlib
 
 import numpy as np
 import pytest
@@ -291,3 +292,15 @@ def test_measure_and_check_report_fields():
     assert m.min_valence == s.valences.min()
     assert m.mean_valence == pytest.approx(s.valences.mean(), rel=1e-6)
     assert "ok" in repr(c)
+    assert m.waist_edges == 0 and "waist" not in repr(c)
+
+
+def test_check_tolerates_and_reports_a_short_edge_on_a_waist():
+    # A tube of 3-point rings pinched to a 0.2 edge (below 0.5 r_min) with
+    # 52 points on each side: pinched_tube(17, 17) of tests/cpp/test_neck.cpp,
+    # saved as text. No fuse can take the edge without cutting the tube in two.
+    s = vg.Surface.load(pathlib.Path(__file__).parent.parent / "data" / "pinched_tube.vgt")
+    rep = s.check()
+    assert rep.waist_edges == 1
+    assert rep.min_edge == pytest.approx(0.2, abs=1e-4)
+    assert "on a waist 1" in repr(rep)

@@ -3,10 +3,12 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <vector>
 
 #include <glm/geometric.hpp>
 
 #include "velogrow/core/errors.hpp"
+#include "velogrow/surface/neck.hpp"
 
 namespace velogrow {
 
@@ -40,6 +42,14 @@ CheckReport measure(const Surface &s) {
   double sum_len = 0.0;
   r.min_edge = n ? std::numeric_limits<double>::infinity() : 0.0;
   int64_t valence_sum = 0;
+  // The shortest edge off a waist (the floor applies to it); the edges below
+  // the floor are judged once every ring has been checked.
+  double min_off_waist = std::numeric_limits<double>::infinity();
+  struct Below {
+    int32_t i, j;
+    double l;
+  };
+  std::vector<Below> below_floor;
   for (int32_t i = 0; i < n; ++i) {
     if (!finite3(P[i]))
       fail("point ", i, " has a non-finite position");
@@ -85,6 +95,10 @@ CheckReport measure(const Surface &s) {
         r.max_edge = std::max(r.max_edge, l);
         if (l < prm.r_min)
           ++r.short_edges;
+        if (l < kShortEdgeFloor * prm.r_min)
+          below_floor.push_back({i, j, l});
+        else
+          min_off_waist = std::min(min_off_waist, l);
         if (l > prm.r_max * (1.0 + kLongTolerance))
           ++r.long_edges;
       }
@@ -97,14 +111,21 @@ CheckReport measure(const Surface &s) {
       }
     }
   }
+  if (r.ok)
+    for (const Below &e : below_floor) {
+      if (on_waist(s, e.i, e.j))
+        ++r.waist_edges;
+      else
+        min_off_waist = std::min(min_off_waist, e.l);
+    }
   if (r.ok && r.num_edges > 0) {
     r.mean_edge = sum_len / static_cast<double>(r.num_edges);
     r.mean_valence = static_cast<double>(valence_sum) / n;
     if (r.long_edges > 0)
       fail(r.long_edges, " edges are longer than r_max = ", prm.r_max, " (longest ", r.max_edge,
            ")");
-    if (r.min_edge < kShortEdgeFloor * prm.r_min)
-      fail("an edge of length ", r.min_edge, " is shorter than ", kShortEdgeFloor,
+    if (min_off_waist < kShortEdgeFloor * prm.r_min)
+      fail("an edge of length ", min_off_waist, " is shorter than ", kShortEdgeFloor,
            " x r_min = ", kShortEdgeFloor * prm.r_min);
     if (static_cast<double>(r.short_edges) > kShortEdgeFraction * static_cast<double>(r.num_edges))
       fail(r.short_edges, " of ", r.num_edges, " edges are shorter than r_min = ", prm.r_min,

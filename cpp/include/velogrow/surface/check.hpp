@@ -15,6 +15,10 @@ struct CheckReport {
   double min_edge = 0.0, max_edge = 0.0, mean_edge = 0.0;
   int64_t short_edges = 0; ///< shorter than r_min (tolerated up to the limits below)
   int64_t long_edges = 0;  ///< longer than r_max * (1 + kLongTolerance)
+  /// Shorter than kShortEdgeFloor x r_min on a waist (neck.hpp): exempt from
+  /// that floor, since no fuse can remove them without cutting the surface
+  /// in two.
+  int64_t waist_edges = 0;
   int max_valence = 0, min_valence = 0;
   double mean_valence = 0.0;
   int64_t boundary_points = 0;
@@ -33,7 +37,11 @@ struct CheckReport {
 /// field to 100k points), 0.55 r_min (a sphere squashed from both poles).
 /// At most this fraction of edges may be short ...
 inline constexpr double kShortEdgeFraction = 0.05;
-/// ... and none shorter than this fraction of r_min.
+/// ... and none shorter than this fraction of r_min, except on a waist: a
+/// 3-cycle bounding no triangle, with more than kMaxNeckTip points on each
+/// side, where the surface is pinched thinner than its sampling (a sphere
+/// squeezed into two lobes). Seen only under strain of 0.3 per step
+/// (bench/stress_fields.py), down to 0.24 r_min.
 inline constexpr double kShortEdgeFloor = 0.5;
 /// Relative tolerance on r_max (float rounding of midpoints).
 inline constexpr double kLongTolerance = 1e-4;
@@ -42,7 +50,8 @@ inline constexpr double kLongTolerance = 1e-4;
 /// [0, 1], rings without self-loops or duplicates, symmetric edges,
 /// consistently oriented triangles, valence <= kMaxValence, valence >= 3 for
 /// points not on a boundary, edge lengths in [r_min, r_max] (short edges as
-/// an exempt set, above), and as many components as the surface started with.
+/// an exempt set, above, and edges on a waist below its floor), and as many
+/// components as the surface started with.
 CheckReport measure(const Surface &s);
 
 /// measure(), throwing InvariantError with the first problem found.
