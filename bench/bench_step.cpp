@@ -67,13 +67,15 @@ void measure_at(int32_t target, int threads, int steps, bool direct, bool sorted
   const double per = 100.0 / total.ms_total;
   std::printf("%8d pts  threads=%d  %7.2f ms/step  %6.2f M point-steps/s  "
               "[move %4.1f%% resample %4.1f%% normals %4.1f%% reorder %4.1f%%]  "
-              "held/step %.1f  short edges %.3f%% (min %.3f)  valence max %d mean %.2f  %s\n",
+              "held/step %.1f  short edges %.3f%% (min %.3f, on a waist %lld)  valence max %d mean "
+              "%.2f  %s\n",
               s.num_points(), resolve_threads(threads), total.ms_total / steps,
               point_steps / sec / 1e6, total.ms_move * per, total.ms_resample * per,
               total.ms_normals * per, total.ms_reorder * per,
               static_cast<double>(total.held) / steps,
               100.0 * static_cast<double>(rep.short_edges) / static_cast<double>(rep.num_edges),
-              rep.min_edge, rep.max_valence, rep.mean_valence, rep.ok ? "ok" : rep.problem.c_str());
+              rep.min_edge, static_cast<long long>(rep.waist_edges), rep.max_valence,
+              rep.mean_valence, rep.ok ? "ok" : rep.problem.c_str());
   std::fflush(stdout);
 }
 

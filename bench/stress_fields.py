@@ -18,9 +18,10 @@ import numpy as np
 import velogrow as vg
 
 
-def run_one(seed, strain_max, lengths=None):
+def run_one(seed, strain_max, lengths=None, waists=None):
     """(kind, failing step or None, points, error); appends each step's edge
-    lengths / r_min to `lengths` when given."""
+    lengths / r_min to `lengths`, and the seed to `waists` if a step ended
+    with an edge below 0.5 r_min on a waist (tolerated), when given."""
     rng = np.random.default_rng(seed)
     kind = str(rng.choice(["sphere", "disc", "plane"]))
     scale = float(rng.choice([0.02, 1.0, 50.0]))
@@ -49,9 +50,11 @@ def run_one(seed, strain_max, lengths=None):
             e, q = s.edges, s.positions
             lengths.append(np.linalg.norm(q[e[:, 0]] - q[e[:, 1]], axis=1) / prm.r_min)
         try:
-            s.check()
+            rep = s.check()
         except vg.InvariantError as e:
             return kind, t, s.num_points, str(e)
+        if waists is not None and rep.waist_edges and seed not in waists:
+            waists.append(seed)
         if s.num_points > 60000:
             break
     return kind, None, s.num_points, None
@@ -66,9 +69,9 @@ def main():
     a = ap.parse_args()
     seeds = np.random.default_rng(a.seed).integers(0, 2**31, size=a.runs)
     kinds, failed, why, listed = collections.Counter(), collections.Counter(), collections.Counter(), []
-    lengths = []
+    lengths, waists = [], []
     for seed in seeds:
-        kind, t, n, err = run_one(int(seed), a.strain, lengths)
+        kind, t, n, err = run_one(int(seed), a.strain, lengths, waists)
         kinds[kind] += 1
         if err:
             failed[kind] += 1
@@ -81,6 +84,8 @@ def main():
     print(f"  edges after each step: {every.size}, shorter than r_min {np.mean(every < 1) * 100:.3f}%,"
           f" shorter than 0.5 r_min {int(np.sum(every < 0.5))}, longer than r_max"
           f" {int(np.sum(every > 2))}")
+    print(f"  runs with a step ending with an edge below 0.5 r_min on a waist (tolerated): {len(waists)}"
+          + (f" (seeds {', '.join(map(str, waists[:5]))})" if waists else ""))
     for w, c in why.most_common():
         print(f"  {c:4d}  {w} ...")
     for row in listed[:a.show]:
