@@ -7,7 +7,7 @@ times and calls check() after every step. Prints how many runs failed, by
 primitive and by the first words of the error, and the share of short edges
 after each step (up to a run's first failure). Not a test: it measures.
 
-    .venv/bin/python bench/stress_fields.py [--seed 2] [--runs 300] [--strain 0.3]
+    .venv/bin/python bench/stress_fields.py [--seed 2] [--runs 300] [--strain 0.3] [--steps N]
 """
 
 import argparse
@@ -18,10 +18,13 @@ import numpy as np
 import velogrow as vg
 
 
-def run_one(seed, strain_max, lengths=None, waists=None):
+def run_one(seed, strain_max, lengths=None, waists=None, steps=0, tally=None):
     """(kind, failing step or None, points, error); appends each step's edge
     lengths / r_min to `lengths`, and the seed to `waists` if a step ended
-    with an edge below 0.5 r_min on a waist (tolerated), when given."""
+    with an edge below 0.5 r_min on a waist (tolerated), when given. `steps`
+    > 0 fixes the number of steps (else 5..39, drawn per run). `tally` (a
+    Counter) gets the splits the valence cap deferred and the runs whose
+    valence reached the cap."""
     rng = np.random.default_rng(seed)
     kind = str(rng.choice(["sphere", "disc", "plane"]))
     scale = float(rng.choice([0.02, 1.0, 50.0]))
@@ -41,11 +44,18 @@ def run_one(seed, strain_max, lengths=None, waists=None):
     dirs = rng.normal(size=(3, 3))
     dirs /= np.linalg.norm(dirs, axis=1, keepdims=True)
     bias = float(rng.uniform(-1, 3)) * scale
-    for t in range(int(rng.integers(5, 40))):
+    n_steps = int(rng.integers(5, 40))
+    top = 0
+    for t in range(steps or n_steps):
         p = s.positions
         v = np.stack([np.sin(k * p @ dirs[c] + 0.3 * t) for c in range(3)], 1) * amp
         s.velocities = (v + s.normals * bias).astype(np.float32)
-        s.step(1)
+        st = s.step(1)
+        if tally is not None:
+            tally["deferred splits"] += st.deferred_splits
+            if top < 16 <= int(s.valences.max()):
+                tally["runs at valence 16"] += 1
+            top = max(top, int(s.valences.max()))
         if lengths is not None:
             e, q = s.edges, s.positions
             lengths.append(np.linalg.norm(q[e[:, 0]] - q[e[:, 1]], axis=1) / prm.r_min)
@@ -66,12 +76,14 @@ def main():
     ap.add_argument("--runs", type=int, default=300)
     ap.add_argument("--strain", type=float, default=0.3)
     ap.add_argument("--show", type=int, default=10, help="failing runs to list")
+    ap.add_argument("--steps", type=int, default=0,
+                    help="steps per run (default: 5..39, drawn per run)")
     a = ap.parse_args()
     seeds = np.random.default_rng(a.seed).integers(0, 2**31, size=a.runs)
     kinds, failed, why, listed = collections.Counter(), collections.Counter(), collections.Counter(), []
-    lengths, waists = [], []
+    lengths, waists, tally = [], [], collections.Counter()
     for seed in seeds:
-        kind, t, n, err = run_one(int(seed), a.strain, lengths, waists)
+        kind, t, n, err = run_one(int(seed), a.strain, lengths, waists, a.steps, tally)
         kinds[kind] += 1
         if err:
             failed[kind] += 1
@@ -84,6 +96,8 @@ def main():
     print(f"  edges after each step: {every.size}, shorter than r_min {np.mean(every < 1) * 100:.3f}%,"
           f" shorter than 0.5 r_min {int(np.sum(every < 0.5))}, longer than r_max"
           f" {int(np.sum(every > 2))}")
+    print(f"  splits deferred by the valence cap: {tally['deferred splits']}; runs reaching"
+          f" valence 16: {tally['runs at valence 16']}")
     print(f"  runs with a step ending with an edge below 0.5 r_min on a waist (tolerated): {len(waists)}"
           + (f" (seeds {', '.join(map(str, waists[:5]))})" if waists else ""))
     for w, c in why.most_common():
