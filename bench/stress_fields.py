@@ -53,9 +53,10 @@ def run_one(seed, strain_max, lengths=None, waists=None, steps=0, tally=None):
         st = s.step(1)
         if tally is not None:
             tally["deferred splits"] += st.deferred_splits
-            if top < 16 <= int(s.valences.max()):
+            now = int(s.valences.max())
+            if top < 16 <= now:
                 tally["runs at valence 16"] += 1
-            top = max(top, int(s.valences.max()))
+            top = max(top, now)
         if lengths is not None:
             e, q = s.edges, s.positions
             lengths.append(np.linalg.norm(q[e[:, 0]] - q[e[:, 1]], axis=1) / prm.r_min)

@@ -99,4 +99,38 @@ inline Surface facing_sheets(float half_gap = 2.0f, const Params &p = {}, float 
   return Surface::from_triangles(v, f, p);
 }
 
+/// One ring of a ring_tube: its height, radius and the angles of its three
+/// points.
+struct TubeRing {
+  float z, radius, angle[3];
+};
+
+/// A closed tube of 3-point rings (each ring's points, in order, are points
+/// 3 k .. 3 k + 2), each pair of rings joined by a band of six triangles,
+/// capped by an apex at z = z_bottom (point 3 n) and z = z_top (3 n + 1).
+inline Surface ring_tube(const std::vector<TubeRing> &rings, float z_bottom, float z_top,
+                         const Params &p = {}) {
+  std::vector<glm::vec3> v;
+  for (const TubeRing &r : rings)
+    for (float a : r.angle)
+      v.push_back({r.radius * std::cos(a), r.radius * std::sin(a), r.z});
+  const auto bottom = static_cast<int32_t>(v.size()), top = bottom + 1;
+  v.push_back({0.0f, 0.0f, z_bottom});
+  v.push_back({0.0f, 0.0f, z_top});
+  std::vector<std::array<int32_t, 3>> f;
+  const auto n = static_cast<int32_t>(rings.size());
+  for (int32_t r = 0; r + 1 < n; ++r)
+    for (int32_t k = 0; k < 3; ++k) {
+      const int32_t a = 3 * r + k, b = 3 * r + (k + 1) % 3;
+      f.push_back({a, b, b + 3});
+      f.push_back({a, b + 3, a + 3});
+    }
+  const int32_t last = 3 * (n - 1);
+  for (int32_t k = 0; k < 3; ++k) {
+    f.push_back({bottom, (k + 1) % 3, k});
+    f.push_back({top, last + k, last + (k + 1) % 3});
+  }
+  return Surface::from_triangles(v, f, p);
+}
+
 } // namespace velogrow::testing

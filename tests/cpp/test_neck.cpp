@@ -11,6 +11,8 @@
 #include "velogrow/surface/check.hpp"
 #include "velogrow/surface/neck.hpp"
 
+#include "fixtures.hpp"
+
 using namespace velogrow;
 
 namespace {
@@ -24,31 +26,15 @@ Surface pinched_tube(int below, int above) {
   const float kPi = 3.14159265f;
   const float radius = 0.4f, gap = 0.55f;
   const float half = std::asin(0.1f / radius); // half the angle of a 0.2 chord
-  std::vector<glm::vec3> v;
-  const int rings = below + 1 + above;
-  for (int r = 0; r < rings; ++r) {
-    const bool pinched = r == below;
-    const float angle[3] = {0.0f, pinched ? 2.0f * half : 2.0f * kPi / 3.0f,
-                            pinched ? kPi + half : 4.0f * kPi / 3.0f};
-    for (float a : angle)
-      v.push_back({radius * std::cos(a), radius * std::sin(a), gap * static_cast<float>(r)});
+  std::vector<velogrow::testing::TubeRing> rings;
+  for (int r = 0; r < below + 1 + above; ++r) {
+    const float z = gap * static_cast<float>(r);
+    if (r == below)
+      rings.push_back({z, radius, {0.0f, 2.0f * half, kPi + half}});
+    else
+      rings.push_back({z, radius, {0.0f, 2.0f * kPi / 3.0f, 4.0f * kPi / 3.0f}});
   }
-  const auto bottom = static_cast<int32_t>(v.size()), top = bottom + 1;
-  v.push_back({0.0f, 0.0f, -gap});
-  v.push_back({0.0f, 0.0f, gap * static_cast<float>(rings)});
-  std::vector<std::array<int32_t, 3>> f;
-  for (int32_t r = 0; r + 1 < rings; ++r)
-    for (int32_t k = 0; k < 3; ++k) {
-      const int32_t a = 3 * r + k, b = 3 * r + (k + 1) % 3;
-      f.push_back({a, b, b + 3});
-      f.push_back({a, b + 3, a + 3});
-    }
-  const int32_t last = 3 * (rings - 1);
-  for (int32_t k = 0; k < 3; ++k) {
-    f.push_back({bottom, (k + 1) % 3, k});
-    f.push_back({top, last + k, last + (k + 1) % 3});
-  }
-  return Surface::from_triangles(v, f, Params{});
+  return velogrow::testing::ring_tube(rings, -gap, gap * static_cast<float>(rings.size()));
 }
 
 } // namespace

@@ -14,6 +14,7 @@ using namespace velogrow;
 using velogrow::testing::grid_patch;
 using velogrow::testing::icosphere;
 using velogrow::testing::octahedron;
+using velogrow::testing::ring_tube;
 
 TEST(Resample, SplitInterpolatesAttributesAndKeepsTriangulation) {
   Surface s = grid_patch(2, 2, 0.8f);
@@ -175,31 +176,11 @@ TEST(Resample, ThinNeckIsCappedWhenTheLinkConditionRefusesItsFuse) {
   // condition refuses its fuse; the tip beyond the neck is removed, the
   // neck capped, and the edge fused.
   const float kPi = 3.14159265f;
-  struct Ring {
-    float z, radius, angle[3];
-  };
-  const Ring rings[] = {{0.0f, 0.55f, {0, 2 * kPi / 3, 4 * kPi / 3}},
-                        {0.6f, 0.55f, {0, 2 * kPi / 3, 4 * kPi / 3}},
-                        {1.2f, 0.2f, {0, kPi / 3, 10 * kPi / 9}}, // the neck
-                        {1.7f, 0.2f, {0, 2 * kPi / 3, 4 * kPi / 3}}};
-  std::vector<glm::vec3> v;
-  for (const Ring &r : rings)
-    for (float a : r.angle)
-      v.push_back({r.radius * std::cos(a), r.radius * std::sin(a), r.z});
-  v.push_back({0, 0, -0.6f}); // 12: bottom apex
-  v.push_back({0, 0, 2.2f});  // 13: tip apex
-  std::vector<std::array<int32_t, 3>> f;
-  for (int32_t r = 0; r < 3; ++r)
-    for (int32_t k = 0; k < 3; ++k) {
-      const int32_t a = 3 * r + k, b = 3 * r + (k + 1) % 3;
-      f.push_back({a, b, b + 3});
-      f.push_back({a, b + 3, a + 3});
-    }
-  for (int32_t k = 0; k < 3; ++k) {
-    f.push_back({12, (k + 1) % 3, k});
-    f.push_back({13, 9 + k, 9 + (k + 1) % 3});
-  }
-  Surface s = Surface::from_triangles(v, f, Params{});
+  Surface s = ring_tube({{0.0f, 0.55f, {0, 2 * kPi / 3, 4 * kPi / 3}},
+                         {0.6f, 0.55f, {0, 2 * kPi / 3, 4 * kPi / 3}},
+                         {1.2f, 0.2f, {0, kPi / 3, 10 * kPi / 9}}, // the neck
+                         {1.7f, 0.2f, {0, 2 * kPi / 3, 4 * kPi / 3}}},
+                        -0.6f, 2.2f);
   const int32_t n0 = s.num_points();
   ASSERT_EQ(n0, 14);
   const int32_t neck0 = 6, neck1 = 7;
