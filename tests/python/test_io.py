@@ -267,6 +267,27 @@ def test_text_semantic_corruption_detected(tmp_path):
             vg.Surface.load(tmp_path / "c.vgt")
 
 
+def test_non_unit_normal_in_file_is_format_error(tmp_path):
+    # A finite but huge normal used to pass the loader; relaxation projects
+    # with it and the next step resampled without bound.
+    s = vg.Surface.sphere(1.5)
+    s.save(tmp_path / "s.vgt")
+    lines = (tmp_path / "s.vgt").read_text().split("\n")
+    at = next(k for k, line in enumerate(lines) if line.startswith("pt 5 "))
+    fields = lines[at].split(" ")
+    nx = 5  # pt index | position (3) | normal (3) | ...
+    for length, bad in ((1e19, True), (1.01, True), (1.0005, False)):
+        f = list(fields)
+        f[nx], f[nx + 1], f[nx + 2] = repr(length), "0", "0"
+        lines[at] = " ".join(f)
+        (tmp_path / "c.vgt").write_text("\n".join(lines))
+        if bad:
+            with pytest.raises(vg.FileFormatError, match="point 5 has a normal of length"):
+                vg.Surface.load(tmp_path / "c.vgt")
+        else:
+            assert vg.Surface.load(tmp_path / "c.vgt").normals[5][0] == pytest.approx(length)
+
+
 def test_not_a_surface_file(tmp_path):
     (tmp_path / "x.vgs").write_text("hello world\n")
     with pytest.raises(vg.FileFormatError):

@@ -6,11 +6,13 @@
 #include <cmath>
 #include <span>
 
+#include <glm/geometric.hpp>
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
 #include "velogrow/core/errors.hpp"
 #include "velogrow/ops/active.hpp"
+#include "velogrow/surface/check.hpp"
 
 namespace velogrow {
 
@@ -85,6 +87,12 @@ std::string find_state_defect(const Surface &s) {
         check_attribute(s.uvs(), un, "uv")})
     if (!msg.empty())
       return msg;
+  // Relaxation projects onto the tangent plane with the normal, so a normal
+  // far from unit length would move points without bound.
+  for (int32_t i = 0; i < n; ++i)
+    if (const float l = glm::length(s.normals()[i]); !(std::abs(l - 1.0f) <= kUnitNormalTolerance))
+      return pt(i) + " has a normal of length " + num(l) + " " + show(s.normals()[i]) +
+             "; normals must be unit vectors";
 
   // Pass 1: everything about one ring that needs no other ring.
   for (int32_t i = 0; i < n; ++i) {

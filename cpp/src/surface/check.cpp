@@ -55,7 +55,7 @@ CheckReport measure(const Surface &s) {
       fail("point ", i, " has a non-finite position");
     if (!finite3(V[i]))
       fail("point ", i, " has a non-finite velocity");
-    if (!finite3(N[i]) || std::abs(glm::length(N[i]) - 1.0f) > 1e-3f)
+    if (!finite3(N[i]) || std::abs(glm::length(N[i]) - 1.0f) > kUnitNormalTolerance)
       fail("point ", i, " has a normal of length ", glm::length(N[i]), " (must be unit)");
     for (int c = 0; c < 3; ++c)
       if (!(C[i][c] >= 0.0f && C[i][c] <= 1.0f))

@@ -19,6 +19,7 @@ inline constexpr std::size_t kMaxChannelNameLength = 4096;
 /// Checks: valid Params; finite time; steps_done, initial_components and
 /// appended_since_reorder >= 0; attribute arrays of num_points() entries; no
 /// dead point; finite positions, normals, velocities, colors and uvs;
+/// normals of unit length (within kUnitNormalTolerance);
 /// valences in [2, kMaxValence] on the boundary and [3, kMaxValence] inside;
 /// ring entries in range, not the point itself, not repeated; symmetric
 /// edges (j in ring(i) iff i in ring(j)); every triangle (i, ring[k],

@@ -45,6 +45,8 @@ inline constexpr double kShortEdgeFraction = 0.05;
 inline constexpr double kShortEdgeFloor = 0.5;
 /// Relative tolerance on r_max (float rounding of midpoints).
 inline constexpr double kLongTolerance = 1e-4;
+/// How far a normal's length may be from 1 (here and in loaded files).
+inline constexpr float kUnitNormalTolerance = 1e-3f;
 
 /// Measures the surface and checks: finite attributes, unit normals, colors in
 /// [0, 1], rings without self-loops or duplicates, symmetric edges,

@@ -1,0 +1,45 @@
+#include "velogrow/surface/precision.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include "velogrow/core/errors.hpp"
+
+namespace velogrow {
+
+namespace {
+std::string show(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", v);
+  return buf;
+}
+} // namespace
+
+double max_coordinate_for(double r_min) {
+  return r_min * std::ldexp(1.0, 23) / kPrecisionFraction;
+}
+
+void require_float_precision(double max_abs, double r_min, const char *what) {
+  const double limit = max_coordinate_for(r_min);
+  if (max_abs <= limit)
+    return;
+  // Spacing of float32 values of this magnitude.
+  const double spacing = std::ldexp(1.0, std::ilogb(max_abs) - 23);
+  throw InvalidInput(std::string(what) + " reaches " + show(max_abs) +
+                     " from the origin, where float32 positions are " + show(spacing) +
+                     " apart: too coarse for r_min = " + show(r_min) + ". Move it to within " +
+                     show(limit) +
+                     " of the origin (in Blender: set the object's origin to its geometry), or "
+                     "raise r_min and r_max together");
+}
+
+float max_abs_coordinate(std::span<const glm::vec3> positions) {
+  float m = 0.0f;
+  for (const glm::vec3 &p : positions)
+    m = std::max({m, std::abs(p.x), std::abs(p.y), std::abs(p.z)});
+  return m;
+}
+
+} // namespace velogrow
