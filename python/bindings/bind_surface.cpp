@@ -51,6 +51,16 @@ Surface surface_from_mesh(const py::handle &vertices, const py::handle &faces,
   if (!verts.empty())
     std::memcpy(verts.data(), v.data(), sizeof(float) * static_cast<std::size_t>(v.size()));
   std::vector<int32_t> loops, sizes;
+  if (py::isinstance<py::array>(faces)) {
+    // An array is either (F, k) or, for n-gons, 1-D of objects (index lists).
+    const auto a = py::reinterpret_borrow<py::array>(faces);
+    const bool objects = a.dtype().kind() == 'O';
+    if (objects ? a.ndim() != 1 : a.ndim() != 2)
+      throw InvalidInput(
+          "faces must be an (F, k) integer array or a sequence of index lists, got an array of "
+          "shape " +
+          shape_of(a) + (a.ndim() == 1 && !objects ? " (one face? wrap it: [face])" : ""));
+  }
   py::array fa = py::array::ensure(faces);
   if (fa && fa.ndim() == 2 && fa.dtype().kind() != 'O') {
     // Equal-sized polygons: (F, k) array.

@@ -1,5 +1,7 @@
 """Surface.from_mesh: polygon meshes in, surfaces at the surface density out."""
 
+import re
+
 import numpy as np
 import pytest
 
@@ -281,6 +283,33 @@ def test_degenerate_inputs_rejected():
         vg.Surface.from_mesh(v.ravel(), f)
     with pytest.raises(vg.InvalidInputError):
         vg.Surface.from_mesh(v[:, :2], f)
+
+
+@pytest.mark.parametrize("faces", [np.array(5), np.array([0, 1, 2]), np.zeros((2, 3, 3), int)])
+def test_faces_array_of_wrong_rank_rejected_with_its_shape(faces):
+    # A 0-d array used to leak numpy's IndexError from iterating it.
+    v, _ = cube_mesh()
+    shape = {0: "()", 1: "(%d,)" % faces.size}.get(faces.ndim, str(faces.shape))
+    with pytest.raises(vg.InvalidInputError, match="got an array of shape " + re.escape(shape)):
+        vg.Surface.from_mesh(v, faces)
+
+
+def test_ragged_faces_as_object_array_accepted():
+    v, f = cube_mesh()
+    ragged = np.empty(len(f), dtype=object)
+    ragged[:] = [list(face) for face in f]
+    assert_closed_single(vg.Surface.from_mesh(v, ragged))
+
+
+def test_mesh_too_far_for_float32_rejected():
+    v, f = cube_mesh()
+    prm = vg.Params.for_spacing(0.1)  # r_min 0.05: coordinates up to 1638.4
+    with pytest.raises(vg.InvalidInputError, match="the mesh reaches 1e\\+04 from the origin"):
+        vg.Surface.from_mesh(v + 1e4, f, prm)
+    # Only the vertices the faces use count.
+    far = np.vstack([v, [[1e9, 0.0, 0.0]]])
+    assert_closed_single(vg.Surface.from_mesh(far, f, prm))
+    assert_closed_single(vg.Surface.from_mesh(v + 1500.0, f, prm))
 
 
 def test_non_manifold_edge_rejected():

@@ -93,6 +93,28 @@ def test_negative_step_count_rejected():
     assert s.time == 0.0
 
 
+def test_surface_too_far_for_float32_is_refused_unchanged():
+    # At 1e6 from the origin float32 positions are 0.0625 apart, more than
+    # r_max: midpoints snapped onto endpoints and one step spawned points
+    # without bound. Now the step refuses before anything moves.
+    prm = vg.Params(r_min=0.025, r_max=0.05)
+    s = vg.Surface.sphere(0.5, params=prm)
+    s.positions = s.positions + np.float32(1e6)
+    s.velocities = s.normals * np.float32(0.05)
+    before = s.copy()
+    with pytest.raises(vg.InvalidInputError, match=r"1e\+06 from the origin.*0\.0625 apart"):
+        s.step(1)
+    np.testing.assert_array_equal(bits(s.positions), bits(before.positions))
+    np.testing.assert_array_equal(s.edges, before.edges)
+    assert s.steps_done == 0 and s.time == 0.0
+    # The limit is 2^23 / 256 r_min = 819.2 here: just inside it steps.
+    near = vg.Surface.sphere(0.5, params=prm)
+    near.positions = near.positions + np.float32(818.0)
+    near.velocities = near.normals * np.float32(0.05)
+    near.step(2)
+    near.check()
+
+
 def test_stats_under_free_inflation():
     s = vg.Surface.sphere(3.0)
     n0 = s.num_points

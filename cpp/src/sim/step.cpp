@@ -11,6 +11,7 @@
 #include "velogrow/sim/reorder.hpp"
 #include "velogrow/sim/resample.hpp"
 #include "velogrow/sim/step_workspace.hpp"
+#include "velogrow/surface/precision.hpp"
 #include "velogrow/surface/surface.hpp"
 
 namespace velogrow {
@@ -104,10 +105,12 @@ StepStats StepWorkspace::advance(Surface &s) {
   float max_speed2 = 0.0f;
   {
     const auto &V = s.velocities();
+    const auto &P = s.positions();
     std::vector<float> fastest(static_cast<std::size_t>(workers), 0.0f);
+    std::vector<float> farthest(static_cast<std::size_t>(workers), 0.0f);
     std::vector<int32_t> bad(static_cast<std::size_t>(workers), n0);
     parallel_for(n0, workers, [&](int64_t b, int64_t e, int w) {
-      float m2 = 0.0f;
+      float m2 = 0.0f, far = 0.0f;
       for (auto i = static_cast<int32_t>(b); i < static_cast<int32_t>(e); ++i) {
         const float v2 = glm::dot(V[i], V[i]);
         if (!std::isfinite(v2)) {
@@ -115,8 +118,10 @@ StepStats StepWorkspace::advance(Surface &s) {
           break;
         }
         m2 = std::max(m2, v2);
+        far = std::max({far, std::abs(P[i].x), std::abs(P[i].y), std::abs(P[i].z)});
       }
       fastest[static_cast<std::size_t>(w)] = m2;
+      farthest[static_cast<std::size_t>(w)] = far;
     });
     const int32_t first_bad = *std::min_element(bad.begin(), bad.end());
     if (first_bad < n0)
@@ -124,6 +129,10 @@ StepStats StepWorkspace::advance(Surface &s) {
                          " has a non-finite velocity; set finite velocities before step()");
     for (float m2 : fastest)
       max_speed2 = std::max(max_speed2, m2);
+    // Before anything moves: a surface too far out for float32 positions
+    // (precision.hpp) is refused, not resampled without bound.
+    require_float_precision(*std::max_element(farthest.begin(), farthest.end()), prm.r_min,
+                            "the surface");
   }
   const double max_speed = std::sqrt(static_cast<double>(max_speed2));
   st.max_speed = max_speed;

@@ -18,6 +18,7 @@
 #include "velogrow/core/errors.hpp"
 #include "velogrow/sim/resample.hpp"
 #include "velogrow/surface/check.hpp"
+#include "velogrow/surface/precision.hpp"
 
 namespace velogrow {
 
@@ -804,6 +805,15 @@ Surface from_mesh(std::span<const glm::vec3> vertices, std::span<const int32_t> 
                   std::span<const int32_t> face_sizes, const Params &params) {
   params.validate();
   validate_input(vertices, face_indices, face_sizes);
+  // Only the vertices that faces use become the surface.
+  {
+    float far = 0.0f;
+    for (int32_t v : face_indices) {
+      const glm::vec3 &p = vertices[static_cast<std::size_t>(v)];
+      far = std::max({far, std::abs(p.x), std::abs(p.y), std::abs(p.z)});
+    }
+    require_float_precision(far, params.r_min, "the mesh");
+  }
   Soup soup = triangulate(vertices, face_indices, face_sizes);
   std::vector<int32_t> part_of;
   const std::vector<Part> parts = orient(soup, part_of);
