@@ -209,7 +209,7 @@ class VELOGROW_OT_voronoi(_ShapeOperator, bpy.types.Operator):
     bl_idname = "velogrow.voronoi"
     bl_label = "Voronoi Regions"
     regions: IntProperty(name="Regions", default=17, min=1, max=100000)
-    iterations: IntProperty(name="Iterations", default=6, min=0, max=100)
+    iterations: IntProperty(name="Iterations", default=6, min=1, max=100)
     seed: IntProperty(name="Seed", default=0, min=0)
 
     def apply(self, context, obj, s, mask):

@@ -123,6 +123,35 @@ def test_crater_crack_roughen_voronoi_effects():
     assert np.array_equal(labels, res.labels)
 
 
+def test_voronoi_stops_at_its_fixed_point():
+    # Asking for many passes used to run every one of them (2^31 would take
+    # days); the passes stop once no centre moves, which changes nothing.
+    s = plane(12.0)
+    res = vg.ops.voronoi_regions(s, m=9, iterations=1000, seed=3, full=True)
+    done = len(res.shifts)
+    assert done < 1000 and res.shifts[-1] == 0.0 and res.shifts[-2] > 0.0
+    exact = vg.ops.voronoi_regions(s, m=9, iterations=done, seed=3, full=True)
+    assert np.array_equal(exact.labels, res.labels)
+    np.testing.assert_array_equal(exact.centroids, res.centroids)
+
+
+@pytest.mark.parametrize(
+    "call,match",
+    [
+        (lambda s: vg.ops.voronoi_regions(s, m=5, iterations=1001), r"iterations = 1001 must be in \[1, 1000\]"),
+        (lambda s: vg.ops.roughen(s, regions=2, iterations=2**31 - 1), r"iterations must be in \[1, 1000\]"),
+        (lambda s: vg.ops.crater(s, center=0, peaks=2**31 - 1), r"peaks must be in \[0, 10000\]"),
+        (lambda s: vg.ops.crater(s, center=0, base_segments=10**9), r"base_segments must be in \[1, 10000\]"),
+    ],
+)
+def test_unbounded_operator_counts_rejected(call, match):
+    s = plane(12.0)
+    before = s.velocities.copy()
+    with pytest.raises(vg.InvalidInputError, match=match):
+        call(s)
+    np.testing.assert_array_equal(s.velocities, before)
+
+
 def test_same_seed_same_result():
     a, b = plane(16.0), plane(16.0)
     for s in (a, b):

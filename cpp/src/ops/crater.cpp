@@ -39,10 +39,12 @@ CraterResult crater(Surface &s, const Center &center, const CraterParams &p, con
   if (!(p.radius_variation >= 0.0f && p.radius_variation < 100.0f))
     throw InvalidInput("radius_variation must be a percentage in [0, 100), got " +
                        std::to_string(p.radius_variation));
-  if (p.base_segments < 1)
-    throw InvalidInput("base_segments must be >= 1, got " + std::to_string(p.base_segments));
-  if (p.peaks < 0)
-    throw InvalidInput("peaks must be >= 0, got " + std::to_string(p.peaks));
+  if (p.base_segments < 1 || p.base_segments > kMaxCraterSegments)
+    throw InvalidInput("base_segments must be in [1, " + std::to_string(kMaxCraterSegments) +
+                       "], got " + std::to_string(p.base_segments));
+  if (p.peaks < 0 || p.peaks > kMaxCraterPeaks)
+    throw InvalidInput("peaks must be in [0, " + std::to_string(kMaxCraterPeaks) + "], got " +
+                       std::to_string(p.peaks));
   require_finite("peak_height", p.peak_height);
   require_non_negative("peak_asymmetry", p.peak_asymmetry);
   require_positive("peak_radius", p.peak_radius);

@@ -49,8 +49,10 @@ RoughenResult roughen(Surface &s, const RoughenParams &p, const Mask &mask) {
     throw InvalidInput("roughen: multiplier must be >= 1, got " + std::to_string(p.multiplier));
   if (p.octaves < 1 || p.octaves > 8)
     throw InvalidInput("roughen: octaves must be in [1, 8], got " + std::to_string(p.octaves));
-  if (p.iterations < 1)
-    throw InvalidInput("roughen: iterations must be >= 1, got " + std::to_string(p.iterations));
+  if (p.iterations < 1 || p.iterations > kMaxVoronoiIterations)
+    throw InvalidInput("roughen: iterations must be in [1, " +
+                       std::to_string(kMaxVoronoiIterations) + "], got " +
+                       std::to_string(p.iterations));
   require_finite("height", p.height);
   check_mask(s, mask);
   int64_t pool = 0;

@@ -27,9 +27,9 @@ VoronoiResult voronoi_regions(const Surface &s, const VoronoiParams &p, const Ma
   if (p.m < 1 || p.m > static_cast<int32_t>(pool.size()))
     throw InvalidInput("voronoi_regions: m = " + std::to_string(p.m) + " must be in [1, " +
                        std::to_string(pool.size()) + "] (the number of points it may label)");
-  if (p.iterations < 1)
+  if (p.iterations < 1 || p.iterations > kMaxVoronoiIterations)
     throw InvalidInput("voronoi_regions: iterations = " + std::to_string(p.iterations) +
-                       " must be >= 1");
+                       " must be in [1, " + std::to_string(kMaxVoronoiIterations) + "]");
   const auto &P = s.positions();
   const auto m = static_cast<std::size_t>(p.m);
 
@@ -116,6 +116,9 @@ VoronoiResult voronoi_regions(const Surface &s, const VoronoiParams &p, const Ma
       centres[j] = c;
     }
     r.shifts.push_back(shift);
+    // No centre moved: every further pass would repeat this one exactly.
+    if (shift == 0.0)
+      break;
   }
   r.centroids = centres;
   r.center_points.assign(m, -1);

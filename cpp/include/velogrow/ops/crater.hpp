@@ -13,12 +13,17 @@
 
 namespace velogrow {
 
+/// Upper bounds on the outline's segments and the peaks (each peak costs a
+/// pass over the points in reach).
+inline constexpr int32_t kMaxCraterSegments = 10000;
+inline constexpr int32_t kMaxCraterPeaks = 10000;
+
 /// Defaults from thesis 7.2.2 (the deformed tomato).
 struct CraterParams {
   float radius = 4.0f;            ///< base radius R, > 0
   float radius_variation = 30.0f; ///< Rv, percent of R the outline may vary, in [0, 100)
-  int32_t base_segments = 8;      ///< S inflection points of the outline, >= 1
-  int32_t peaks = 16;             ///< wall peaks, >= 0
+  int32_t base_segments = 8;      ///< S inflection points of the outline, 1..kMaxCraterSegments
+  int32_t peaks = 16;             ///< wall peaks, 0..kMaxCraterPeaks
   float peak_height = 1.0f;       ///< h, the peaks' speed
   float peak_asymmetry = 2.0f;    ///< s >= 0: the inner slope is (1 + s) times steeper
   float peak_radius = 1.8f;       ///< r_p, > 0

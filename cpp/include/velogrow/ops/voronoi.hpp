@@ -14,9 +14,12 @@
 
 namespace velogrow {
 
+/// Upper bound on VoronoiParams::iterations (Lloyd passes settle in tens).
+inline constexpr int32_t kMaxVoronoiIterations = 1000;
+
 struct VoronoiParams {
   int32_t m = 17;         ///< regions, 1..number of (masked) points
-  int32_t iterations = 6; ///< passes t of steps 2-6, >= 1 (thesis figure 5.7)
+  int32_t iterations = 6; ///< passes t of steps 2-6, at most kMaxVoronoiIterations (fig. 5.7)
   uint64_t seed = 0;      ///< chooses the initial centres (step 1)
 };
 
@@ -29,6 +32,8 @@ struct VoronoiResult {
   /// on the regions, e.g. a Gaussian per region as in figure 5.7).
   std::vector<int32_t> center_points;
   /// Largest centroid motion of each pass (pass 1 measures from the seeds).
+  /// The passes stop early once no centroid moves (a fixed point: further
+  /// passes would repeat the last), so there may be fewer than `iterations`.
   std::vector<double> shifts;
   /// 1 for points with a neighbour in another region.
   Mask border;
@@ -37,7 +42,7 @@ struct VoronoiResult {
 /// Runs the regionalization over the masked points (empty = all). Points
 /// the growth cannot reach (a component holding no centre) join the region
 /// of the nearest centroid. Throws InvalidInput for m < 1, m larger than the
-/// number of points, or iterations < 1.
+/// number of points, or iterations outside [1, kMaxVoronoiIterations].
 VoronoiResult voronoi_regions(const Surface &s, const VoronoiParams &p = {}, const Mask &mask = {});
 
 /// Runs voronoi_regions and writes the labels to the int channel `channel`
