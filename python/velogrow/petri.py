@@ -61,6 +61,8 @@ OPERATORS = {
 _PLACE_KEYS = {"name", "initial", "on_enter", "while_marked"}
 _TRANSITION_KEYS = {"name", "kind", "from", "to", "steps", "query", "compare", "threshold",
                     "selection", "channel", "axis"}
+#: Largest 'steps' of a timed transition (the core counts steps in int32).
+_MAX_STEPS = 2**31 - 1
 _QUERIES = {"point_count", "elapsed_time", "surface_time", "mean_height", "mean_displacement",
             "region_size", "channel_mean"}
 
@@ -139,11 +141,16 @@ def _load(spec: Spec) -> dict:
         except OSError as exc:
             raise _core.FileIOError(f"cannot read net file {path}: {exc}") from exc
         try:
-            if path.suffix.lower() == ".toml":
-                return tomllib.loads(text)
-            return json.loads(text)
-        except (json.JSONDecodeError, tomllib.TOMLDecodeError) as exc:
+            d = tomllib.loads(text) if path.suffix.lower() == ".toml" else json.loads(text)
+        except (json.JSONDecodeError, tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
             raise _core.FileFormatError(f"{path}: not a valid net file: {exc}") from exc
+        except RecursionError:
+            raise _core.FileFormatError(f"{path}: not a valid net file: nested too deeply") from None
+        if not isinstance(d, dict):
+            raise _core.FileFormatError(
+                f"{path}: a net file must hold an object with 'places' (and 'transitions'), "
+                f"got {type(d).__name__}")
+        return d
     if not isinstance(spec, Mapping):
         raise _bad_type(f"a net must be a dict or a file path, got {type(spec).__name__}")
     return dict(spec)
@@ -201,11 +208,15 @@ class PetriNet:
             if not isinstance(t, Mapping):
                 raise _bad_type(f"transition {i}: must be a dict, got {t!r}")
             tname = t.get("name", f"T{i + 1}")
+            if not isinstance(tname, str):
+                raise _bad_type(f"transition {i}: 'name' must be a string, got {tname!r}")
             where = f"transition '{tname}'"
             extra = set(t) - _TRANSITION_KEYS
             if extra:
                 raise _bad(f"{where}: unknown key(s) {sorted(extra)}")
             kind = t.get("kind", "soft")
+            if not isinstance(kind, str):
+                raise _bad_type(f"{where}: 'kind' must be a string, got {kind!r}")
             inputs = _names(f"{where}: 'from'", t.get("from", []))
             outputs = _names(f"{where}: 'to'", t.get("to", []))
             known = set(self._net.places)
@@ -215,19 +226,25 @@ class PetriNet:
             steps = t.get("steps", 0)
             if not (isinstance(steps, int) and not isinstance(steps, bool)):
                 raise _bad_type(f"{where}: 'steps' must be an integer, got {steps!r}")
+            if not 0 <= steps <= _MAX_STEPS:
+                raise _bad(f"{where}: 'steps' must be in [0, {_MAX_STEPS}], got {steps}")
             if kind == "timed" and "steps" not in t:
                 raise _bad(f"{where}: a timed transition needs 'steps'")
             kw = {}
             if kind == "conditional":
                 q = t.get("query")
-                if q not in _QUERIES:
+                if not isinstance(q, str) or q not in _QUERIES:
                     raise _bad(f"{where}: unknown query {q!r} (known: {', '.join(sorted(_QUERIES))})")
                 thr = t.get("threshold")
                 if not _is_number(thr):
                     raise _bad_type(f"{where}: 'threshold' must be a number, got {thr!r}")
+                axis = t.get("axis", (0.0, 0.0, 1.0))
+                if not (isinstance(axis, (list, tuple)) and len(axis) == 3
+                        and all(_is_number(a) for a in axis)):
+                    raise _bad_type(f"{where}: 'axis' must be three numbers, got {axis!r}")
                 kw = dict(query=q, compare=t.get("compare", ">="), threshold=float(thr),
                           selection=t.get("selection", ""), channel=t.get("channel", ""),
-                          axis=tuple(t.get("axis", (0.0, 0.0, 1.0))))
+                          axis=tuple(float(a) for a in axis))
                 for k in ("compare", "selection", "channel"):
                     if not isinstance(kw[k], str):
                         raise _bad_type(f"{where}: '{k}' must be a string, got {kw[k]!r}")

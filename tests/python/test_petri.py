@@ -81,6 +81,15 @@ def test_analyze_finds_unreachable_place_and_dead_transition():
     (lambda d: d["transitions"][2].update(kind="sometimes"), ["transition kind", "sometimes"]),
     (lambda d: d["transitions"][2].update(steps="3"), ["steps", "integer"]),
     (lambda d: d["places"][2]["on_enter"][0]["params"].update(speed="fast"), ["speed", "number"]),
+    # These used to reach the binding and come back as its signature dump.
+    (lambda d: d["transitions"][2].update(steps=10**20), ["steps", "[0, 2147483647]"]),
+    (lambda d: d["transitions"][2].update(steps=-1), ["steps", "got -1"]),
+    (lambda d: d["transitions"][2].update(name=["x"]), ["'name' must be a string"]),
+    (lambda d: d["transitions"][2].update(kind=["x"]), ["'kind' must be a string"]),
+    (lambda d: d["transitions"][2].update(kind="conditional", query=["x"], threshold=1),
+     ["unknown query"]),
+    (lambda d: d["transitions"][2].update(kind="conditional", query="mean_height", threshold=1,
+                                          axis=5), ["'axis' must be three numbers"]),
 ])
 def test_validation_errors_name_the_problem(mutate, words):
     d = tower()
@@ -100,6 +109,13 @@ def test_loads_from_json_file(tmp_path):
     bad.write_text("{not json")
     with pytest.raises(vg.FileFormatError):
         PetriNet(bad)
+    # Nested past Python's recursion limit (a RecursionError leaked), or not
+    # an object at all (a TypeError about iterating None leaked).
+    for text, words in (("[" * 100000, "nested too deeply"), ("null", "got NoneType"),
+                        ("5", "got int"), ("[1, 2]", "got list")):
+        bad.write_text(text)
+        with pytest.raises(vg.FileFormatError, match=words):
+            PetriNet(bad)
 
 
 def test_two_nets_run_on_one_surface():
