@@ -295,7 +295,8 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130
-    except (_core.VelogrowError, ValueError, TypeError) as exc:
+    except (_core.VelogrowError, ValueError, TypeError, OSError) as exc:
+        # OSError: an output location that cannot be created or written.
         print(f"velogrow: error: {exc}", file=sys.stderr)
         return 2
 

@@ -40,6 +40,14 @@ def test_grow_mesh_and_errors(tmp_path):
     assert out.stat().st_size > 1000
     r = cli("grow", "strawberry", "--set", "nope=1", "--out", str(tmp_path / "x.vgs"))
     assert r.returncode == 2 and "nope" in r.stderr
+    # An output location that cannot be made: a message, not a traceback.
+    blocker = tmp_path / "a_file"
+    blocker.write_text("")
+    for args in (["grow", "strawberry", "--no-progress", "--out", str(blocker / "t.obj")],
+                 ["batch", "banana", "--seeds", "0", "--jobs", "1", "--out-dir", str(blocker)]):
+        r = cli(*args)
+        assert r.returncode == 2, r.stderr
+        assert "velogrow: error:" in r.stderr and "Traceback" not in r.stderr
 
 
 def test_batch_writes_every_seed(tmp_path):
