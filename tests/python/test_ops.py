@@ -222,3 +222,18 @@ def test_copy_keeps_active_operators_and_runs_them_independently():
     assert np.array_equal(s.positions, c.positions)
     vg.ops.detach(c)
     assert vg.ops.active(c) == [] and vg.ops.active(s) != []
+
+
+def test_paint_channel_refuses_out_of_range_results_and_keeps_ints_exact():
+    s = plane(6.0)
+    vg.ops.paint_channel(s, "q", 3e38)
+    with pytest.raises(vg.InvalidInputError, match="'q' at point 0 would become 6e\\+38, beyond float32"):
+        vg.ops.paint_channel(s, "q", 3e38, blend="add")
+    assert np.all(s.channel("q") == np.float32(3e38))  # nothing was painted
+    s.set_channel("k", np.full(s.num_points, 2**24 + 1, np.int32))
+    with pytest.raises(vg.InvalidInputError, match="outside int32"):
+        vg.ops.paint_channel(s, "k", 1e30)
+    assert np.all(s.channel("k") == 2**24 + 1)
+    # Through float32 this was 2^24: ints are blended exactly.
+    vg.ops.paint_channel(s, "k", 1.0, blend="add")
+    assert np.all(s.channel("k") == 2**24 + 2)

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <string>
 
 #include <glm/geometric.hpp>
 
@@ -138,28 +140,52 @@ void paint_color(Surface &s, const glm::vec3 &color, const Mask &mask) {
 }
 
 namespace {
+std::string show(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+double blended(double old, double value, Blend b) {
+  switch (b) {
+  case Blend::set:
+    return value;
+  case Blend::add:
+    return old + value;
+  case Blend::max:
+    return std::max(old, value);
+  case Blend::subtract_from_unit:
+    return 1.0 - value;
+  }
+  return value;
+}
+
+// In double, so an int channel keeps every int32 exactly; the whole result
+// is checked before anything is written (an add may overflow a float
+// channel to inf, or leave an int channel's range).
 template <class T>
-void paint_into(Array<T> &ch, int32_t n, float value, const Mask &mask, Blend b) {
+void paint_into(Array<T> &ch, const std::string &name, int32_t n, float value, const Mask &mask,
+                Blend b) {
   for (int32_t i = 0; i < n; ++i) {
     if (!in_mask(mask, i))
       continue;
-    float v = static_cast<float>(ch[i]);
-    switch (b) {
-    case Blend::set:
-      v = value;
-      break;
-    case Blend::add:
-      v += value;
-      break;
-    case Blend::max:
-      v = std::max(v, value);
-      break;
-    case Blend::subtract_from_unit:
-      v = 1.0f - value;
-      break;
+    const double v = blended(static_cast<double>(ch[i]), value, b);
+    if constexpr (std::is_same_v<T, float>) {
+      if (!std::isfinite(static_cast<float>(v)))
+        throw InvalidInput("paint_channel: float channel '" + name + "' at point " +
+                           std::to_string(i) + " would become " + show(v) +
+                           ", beyond float32; nothing was painted");
+    } else if (!(std::abs(std::round(v)) <= 2147483647.0)) {
+      throw InvalidInput("paint_channel: int channel '" + name + "' at point " + std::to_string(i) +
+                         " would become " + show(v) + ", outside int32; nothing was painted");
     }
+  }
+  for (int32_t i = 0; i < n; ++i) {
+    if (!in_mask(mask, i))
+      continue;
+    const double v = blended(static_cast<double>(ch[i]), value, b);
     if constexpr (std::is_same_v<T, float>)
-      ch[i] = v;
+      ch[i] = static_cast<float>(v);
     else
       ch[i] = static_cast<T>(std::lround(v));
   }
@@ -171,9 +197,9 @@ void paint_channel(Surface &s, const std::string &channel, float value, const Ma
   require_finite("value", value);
   check_mask(s, mask);
   if (auto it = s.int_channels().find(channel); it != s.int_channels().end())
-    paint_into(it->second, s.num_points(), value, mask, blend);
+    paint_into(it->second, channel, s.num_points(), value, mask, blend);
   else
-    paint_into(s.float_channel(channel), s.num_points(), value, mask, blend);
+    paint_into(s.float_channel(channel), channel, s.num_points(), value, mask, blend);
 }
 
 } // namespace velogrow
