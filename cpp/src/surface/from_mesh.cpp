@@ -619,19 +619,62 @@ private:
     return true;
   }
 
-  /// Collapses edges shorter than r_min, shortest first.
+  /// Collapses edges shorter than r_min, shortest first. A refused collapse
+  /// is refused again until something within two edges of it changes, so
+  /// passes after the first look only at the edges around the points kept
+  /// by the previous pass's collapses (their 2-rings).
   int64_t collapse_short() {
     int64_t done = 0;
     std::vector<std::pair<double, EH>> work;
+    std::vector<VH> kept;
+    std::vector<char> near(m_.n_vertices(), 0);
+    auto consider = [&](EH e) {
+      if (!m_.status(e).deleted()) {
+        const double l = length(e);
+        if (l < rmin_)
+          work.push_back({l, e});
+      }
+    };
     for (int pass = 0; pass < 32; ++pass) {
       work.clear();
-      for (EH e : m_.edges())
-        if (!m_.status(e).deleted()) {
-          const double l = length(e);
-          if (l < rmin_)
-            work.push_back({l, e});
-        }
-      std::sort(work.begin(), work.end(), [](auto &x, auto &y) { return x.first < y.first; });
+      if (pass == 0) {
+        for (EH e : m_.edges())
+          consider(e);
+      } else {
+        std::fill(near.begin(), near.end(), 0);
+        std::vector<VH> marked;
+        auto mark = [&](VH v) {
+          if (!near[static_cast<std::size_t>(v.idx())]) {
+            near[static_cast<std::size_t>(v.idx())] = 1;
+            marked.push_back(v);
+          }
+        };
+        for (VH k : kept)
+          if (!m_.status(k).deleted()) {
+            mark(k);
+            for (VH w : m_.vv_range(k)) {
+              mark(w);
+              for (VH x : m_.vv_range(w))
+                mark(x);
+            }
+          }
+        for (VH v : marked)
+          for (EH e : m_.ve_range(v)) {
+            const HH h = m_.halfedge_handle(e, 0);
+            const VH a = m_.from_vertex_handle(h), b = m_.to_vertex_handle(h);
+            // Once per edge: from its lower marked end.
+            const VH other = a == v ? b : a;
+            if (near[static_cast<std::size_t>(other.idx())] && other.idx() < v.idx())
+              continue;
+            consider(e);
+          }
+      }
+      // Ties (a regular grid has many) in edge order, so the result does not
+      // depend on how the work was listed.
+      std::sort(work.begin(), work.end(), [](auto &x, auto &y) {
+        return x.first != y.first ? x.first < y.first : x.second.idx() < y.second.idx();
+      });
+      kept.clear();
       int64_t this_pass = 0;
       for (auto &[l, e] : work) {
         if (m_.status(e).deleted() || length(e) >= rmin_)
@@ -655,6 +698,7 @@ private:
           if (collapse_ok(h, p)) {
             m_.set_point(keep, p);
             m_.collapse(h);
+            kept.push_back(keep);
             ++this_pass;
             break;
           }
