@@ -9,6 +9,7 @@
 #include "velogrow/io/surface_file.hpp"
 #include "velogrow/sim/resample.hpp"
 #include "velogrow/surface/check.hpp"
+#include "velogrow/surface/primitives.hpp"
 
 using namespace velogrow;
 using velogrow::testing::grid_patch;
@@ -476,4 +477,32 @@ TEST(Resample, EdgeThatTheStrictPassLeavesBelowHalfRminGetsAnotherPass) {
   EXPECT_LE(rep.max_edge, s.params().r_max);
   EXPECT_EQ(rep.problem, "");
   EXPECT_EQ(rep.components, 1);
+}
+
+namespace {
+int64_t edges_out_of_range(const Surface &s) {
+  const CheckReport r = measure(s);
+  return r.short_edges + r.long_edges;
+}
+} // namespace
+
+TEST(Resample, DensityRoundsThatStopConvergingKeepTheirBestRound) {
+  // At r_min / r_max = 0.66 a split leaves halves under r_min, and 50 rounds
+  // used to trade splits for fuses while the edges out of range grew (here
+  // 70 after one round, 1306 after fifty, and 469 points fewer).
+  Surface s = make_sphere(12.0f, Params{});
+  Params p = s.params();
+  p.r_min = 0.66f;
+  s.set_params(p);
+  Surface one = s;
+  resample_to_density(one, 1);
+  Surface all = s;
+  resample_to_density(all, 50);
+  ASSERT_GT(edges_out_of_range(one), 0);
+  EXPECT_LE(edges_out_of_range(all), edges_out_of_range(one));
+  EXPECT_GT(all.num_points(), 0.95 * s.num_points());
+  const CheckReport r = measure(all);
+  EXPECT_EQ(r.components, 1);
+  EXPECT_GE(r.min_valence, 3);
+  EXPECT_LE(r.max_valence, kMaxValence);
 }

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
+#include <optional>
 #include <tuple>
 
 #include <glm/geometric.hpp>
@@ -982,23 +984,41 @@ void relax_tangential(Surface &s, float weight) {
 
 void resample_to_density(Surface &s, int max_rounds) {
   const float rmin = s.params().r_min, rmax = s.params().r_max;
+  // Above r_min / r_max = 0.5 a split can leave edges under r_min, and the
+  // rounds may trade splits for fuses without end while the edges out of
+  // range grow (a cube remeshed at 0.66: 20k -> 50k over 50 rounds). So the
+  // round with the fewest such edges is kept, and the rounds stop once
+  // kStallRounds pass without a new best.
+  constexpr int kStallRounds = 4;
+  int64_t best_bad = std::numeric_limits<int64_t>::max();
+  std::optional<Surface> best;
+  int since_best = 0;
   for (int round = 0; round < max_rounds; ++round) {
     StepStats st;
     resample(s, st);
     s.recompute_normals();
     relax_tangential(s, 0.3f);
-    bool ok = true;
+    int64_t bad = 0;
     const auto &P = s.positions();
-    for (int32_t v = 0; v < s.num_points() && ok; ++v)
-      for (int32_t w : s.ring(v)) {
-        const float l = glm::length(P[v] - P[w]);
-        if (l > rmax || l < rmin) {
-          ok = false;
-          break;
+    for (int32_t v = 0; v < s.num_points(); ++v)
+      for (int32_t w : s.ring(v))
+        if (v < w) {
+          const float l = glm::length(P[v] - P[w]);
+          bad += l > rmax || l < rmin;
         }
-      }
-    if (ok && st.spawned == 0 && st.fused == 0)
+    if (bad == 0 && st.spawned == 0 && st.fused == 0) {
+      best.reset();
       break;
+    }
+    if (bad < best_bad) {
+      best_bad = bad;
+      since_best = 0;
+      best = s;
+    } else if (++since_best >= kStallRounds) {
+      if (best)
+        s = std::move(*best);
+      break;
+    }
   }
   // Relaxation may have stretched an edge past r_max; one last split pass.
   StepStats st;
