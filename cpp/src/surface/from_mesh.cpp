@@ -626,7 +626,7 @@ private:
   int64_t collapse_short() {
     int64_t done = 0;
     std::vector<std::pair<double, EH>> work;
-    std::vector<VH> kept;
+    std::vector<VH> kept, marked;
     std::vector<char> near(m_.n_vertices(), 0);
     auto consider = [&](EH e) {
       if (!m_.status(e).deleted()) {
@@ -641,8 +641,9 @@ private:
         for (EH e : m_.edges())
           consider(e);
       } else {
-        std::fill(near.begin(), near.end(), 0);
-        std::vector<VH> marked;
+        for (VH v : marked) // the previous pass's marks
+          near[static_cast<std::size_t>(v.idx())] = 0;
+        marked.clear();
         auto mark = [&](VH v) {
           if (!near[static_cast<std::size_t>(v.idx())]) {
             near[static_cast<std::size_t>(v.idx())] = 1;

@@ -1,6 +1,5 @@
 #include "velogrow/surface/precision.hpp"
 
-#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -33,13 +32,6 @@ void require_float_precision(double max_abs, double r_min, const char *what) {
                      show(limit) +
                      " of the origin (in Blender: set the object's origin to its geometry), or "
                      "raise r_min and r_max together");
-}
-
-float max_abs_coordinate(std::span<const glm::vec3> positions) {
-  float m = 0.0f;
-  for (const glm::vec3 &p : positions)
-    m = std::max({m, std::abs(p.x), std::abs(p.y), std::abs(p.z)});
-  return m;
 }
 
 } // namespace velogrow

@@ -3,9 +3,6 @@
 // the magnitude), and once it nears r_min, midpoints snap onto endpoints,
 // splits stop shortening edges and resampling spawns without bound. The
 // engine refuses such a surface up front instead.
-#include <span>
-
-#include <glm/vec3.hpp>
 
 namespace velogrow {
 
@@ -21,8 +18,5 @@ double max_coordinate_for(double r_min);
 /// when `max_abs` (the largest |coordinate| of `what`) exceeds
 /// max_coordinate_for(r_min).
 void require_float_precision(double max_abs, double r_min, const char *what);
-
-/// The largest |coordinate| of the positions.
-float max_abs_coordinate(std::span<const glm::vec3> positions);
 
 } // namespace velogrow
