@@ -88,7 +88,7 @@ TEST(PrimitiveSphereSpacing, OtherSpacingAndRatio) {
   p.r_max = 0.04f;
   expect_invariants(make_sphere(0.5f, p));
   p.r_min = 0.3f;
-  p.r_max = 0.4501f; // about the tightest allowed ratio, 1.5
+  p.r_max = 0.6f; // the tightest allowed ratio, 2
   const Surface s = make_sphere(2.0f, p);
   expect_invariants(s);
   EXPECT_EQ(topology(s).euler(), 2);

@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
+#include <string>
 
 #include <glm/geometric.hpp>
 
@@ -161,12 +163,22 @@ TEST(Resample, ResampleToDensityBringsEdgesIntoRange) {
   EXPECT_EQ(V - s.num_edges() + static_cast<int64_t>(s.triangle_list().size()), 2);
 }
 
-TEST(Resample, ParamsAcceptExactRatioOfOneAndAHalf) {
+TEST(Resample, ParamsAcceptARatioOfTwoAndNoTighter) {
   Params p;
-  p.r_min = 0.6f;
-  p.r_max = 0.9f; // 1.5 x 0.6 rounds above 0.9 in float
+  p.r_min = 0.3f;
+  p.r_max = 0.6f;
   EXPECT_NO_THROW(p.validate());
-  p.r_max = 0.85f;
+  p.r_max = std::nextafter(0.6f, 0.0f); // one float below: within the rounding tolerance
+  EXPECT_NO_THROW(p.validate());
+  p.r_max = 0.59f;
+  try {
+    p.validate();
+    FAIL() << "expected InvalidInput";
+  } catch (const InvalidInput &e) {
+    EXPECT_NE(std::string(e.what()).find("at least 2 x r_min"), std::string::npos) << e.what();
+  }
+  p.r_min = 0.6f; // the ratio 0.6 that growth could not hold (93 of 100 steps failed check())
+  p.r_max = 1.0f;
   EXPECT_THROW(p.validate(), InvalidInput);
 }
 
@@ -487,22 +499,27 @@ int64_t edges_out_of_range(const Surface &s) {
 } // namespace
 
 TEST(Resample, DensityRoundsThatStopConvergingKeepTheirBestRound) {
-  // At r_min / r_max = 0.66 a split leaves halves under r_min, and 50 rounds
-  // used to trade splits for fuses while the edges out of range grew (here
-  // 70 after one round, 1306 after fifty, and 469 points fewer).
+  // A sphere at 0.5 / 1.0 resampled to 0.3 / 0.6: the edges out of range
+  // after each round go 55, 339, 172, 492, 154, ... instead of falling. The
+  // rounds keep the best of them, whether they stall or run out, so more
+  // rounds never end worse than one (three rounds used to end at 14 against
+  // one round's 8).
   Surface s = make_sphere(12.0f, Params{});
   Params p = s.params();
-  p.r_min = 0.66f;
+  p.r_min = 0.3f;
+  p.r_max = 0.6f;
   s.set_params(p);
   Surface one = s;
   resample_to_density(one, 1);
-  Surface all = s;
-  resample_to_density(all, 50);
   ASSERT_GT(edges_out_of_range(one), 0);
-  EXPECT_LE(edges_out_of_range(all), edges_out_of_range(one));
-  EXPECT_GT(all.num_points(), 0.95 * s.num_points());
-  const CheckReport r = measure(all);
-  EXPECT_EQ(r.components, 1);
-  EXPECT_GE(r.min_valence, 3);
-  EXPECT_LE(r.max_valence, kMaxValence);
+  for (int rounds : {2, 3, 4, 5, 6, 50}) {
+    Surface more = s;
+    resample_to_density(more, rounds);
+    EXPECT_LE(edges_out_of_range(more), edges_out_of_range(one)) << rounds << " rounds";
+    EXPECT_GT(more.num_points(), 3 * s.num_points()); // at 0.6 the sphere holds 3.6x the points
+    const CheckReport r = measure(more);
+    EXPECT_EQ(r.components, 1);
+    EXPECT_GE(r.min_valence, 3);
+    EXPECT_LE(r.max_valence, kMaxValence);
+  }
 }

@@ -108,6 +108,7 @@ def test_finer_spacing_gives_more_points():
         lambda: vg.Surface.plane(-2.0, 3.0),
         lambda: vg.Params(r_min=2.0, r_max=1.0),
         lambda: vg.Params(r_min=-0.5),
+        lambda: vg.Params(r_min=0.6, r_max=1.0),  # growth cannot hold r_max < 2 r_min
         lambda: vg.Params(dt=float("inf")),
         lambda: vg.Params.for_spacing(0.0),
     ],

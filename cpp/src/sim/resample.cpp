@@ -984,14 +984,15 @@ void relax_tangential(Surface &s, float weight) {
 
 void resample_to_density(Surface &s, int max_rounds) {
   const float rmin = s.params().r_min, rmax = s.params().r_max;
-  // Above r_min / r_max = 0.5 a split can leave edges under r_min, and the
-  // rounds may trade splits for fuses without end while the edges out of
-  // range grow (a cube remeshed at 0.66: 20k -> 50k over 50 rounds). So the
-  // round with the fewest such edges is kept, and the rounds stop once
-  // kStallRounds pass without a new best.
+  // The rounds need not converge: they may trade splits for fuses while the
+  // edges out of range grow (a sphere resampled from 0.5 / 1.0 to 0.3 / 0.6:
+  // 55, 339, 172, 492, ... after successive rounds). So the round with the
+  // fewest such edges is kept, and the rounds stop once kStallRounds pass
+  // without a new best.
   constexpr int kStallRounds = 4;
   int64_t best_bad = std::numeric_limits<int64_t>::max();
   std::optional<Surface> best;
+  int64_t last_bad = 0;
   int since_best = 0;
   for (int round = 0; round < max_rounds; ++round) {
     StepStats st;
@@ -1010,16 +1011,18 @@ void resample_to_density(Surface &s, int max_rounds) {
       best.reset();
       break;
     }
+    last_bad = bad;
     if (bad < best_bad) {
       best_bad = bad;
       since_best = 0;
       best = s;
     } else if (++since_best >= kStallRounds) {
-      if (best)
-        s = std::move(*best);
       break;
     }
   }
+  // Stalled, or out of rounds after a worse one: go back to the best.
+  if (best && last_bad > best_bad)
+    s = std::move(*best);
   // Relaxation may have stretched an edge past r_max; one last split pass.
   StepStats st;
   resample(s, st);

@@ -31,9 +31,15 @@ void Params::validate() const {
     bad("r_min", r_min, "it must be a positive finite length");
   if (!(r_max > 0.0f) || !std::isfinite(r_max))
     bad("r_max", r_max, "it must be a positive finite length");
-  // A relative tolerance, so exact pairs such as (0.6, 0.9) pass in float.
-  if (!(static_cast<double>(r_max) >= 1.5 * static_cast<double>(r_min) * (1.0 - 1e-6)))
-    bad("r_max", r_max, "it must be at least 1.5 x r_min (split/fuse thresholds must not overlap)");
+  // A split halves an edge just over r_max, so below r_max = 2 r_min its
+  // halves are under r_min at once: growth at r_min / r_max = 0.6 failed
+  // check() in 93 of 100 steps of an inflating sphere (5.3% short edges
+  // already at 0.55). The thesis' 0.5 / 1.0 is the tightest ratio that holds.
+  // A relative tolerance, so pairs computed in double as r_max / 2 pass.
+  if (!(static_cast<double>(r_max) >= 2.0 * static_cast<double>(r_min) * (1.0 - 1e-6)))
+    bad("r_max", r_max,
+        "it must be at least 2 x r_min: a split halves an edge just over r_max, and the halves "
+        "must not be shorter than r_min (the thesis uses r_min = 0.5, r_max = 1)");
   if (!(dt > 0.0f) || !std::isfinite(dt))
     bad("dt", dt, "it must be a positive finite time step");
   if (!(cell_size >= 0.0f) || !std::isfinite(cell_size))
