@@ -6,15 +6,26 @@
 //
 // --sorted Morton-sorts a --direct seed first, as growth does every time the
 // points appended since the last sort pass Params::reorder_fraction.
+//
+// For A/B comparisons of the step (same input, one phase at a time):
+//   build/bench_step --grow N --save FILE     grow a sphere to N points, save it
+//   build/bench_step --load FILE [--steps K] [--threads T]
+// steps the saved surface K times (20) with the inflation velocities and
+// prints each step's ms, the minimum and the median, and a hash of the final
+// positions and edges: two builds whose hashes agree stepped bit-identically.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <string>
 #include <vector>
 
 #include <glm/geometric.hpp>
 
+#include "velogrow/io/surface_file.hpp"
 #include "velogrow/sim/parallel.hpp"
 #include "velogrow/sim/reorder.hpp"
 #include "velogrow/surface/check.hpp"
@@ -79,14 +90,73 @@ void measure_at(int32_t target, int threads, int steps, bool direct, bool sorted
   std::fflush(stdout);
 }
 
+// FNV-1a over the bytes of the positions and the sorted edge list.
+uint64_t fingerprint(const Surface &s) {
+  uint64_t h = 1469598103934665603ull;
+  auto mix = [&h](const void *data, size_t n) {
+    const auto *b = static_cast<const unsigned char *>(data);
+    for (size_t k = 0; k < n; ++k)
+      h = (h ^ b[k]) * 1099511628211ull;
+  };
+  mix(s.positions().data(), sizeof(glm::vec3) * static_cast<size_t>(s.num_points()));
+  for (const auto &e : s.edge_list())
+    mix(e.data(), sizeof(e));
+  return h;
+}
+
+int step_saved(const std::string &path, int steps, int threads) {
+  Surface s = load_surface(path);
+  Params p = s.params();
+  p.threads = threads;
+  s.set_params(p);
+  std::vector<double> ms;
+  std::printf("%s: %d points, %d threads\n  ms/step:", path.c_str(), s.num_points(),
+              resolve_threads(threads));
+  for (int k = 0; k < steps; ++k) {
+    set_inflation(s);
+    ms.push_back(s.step().ms_total);
+    std::printf(" %.2f", ms.back());
+  }
+  std::sort(ms.begin(), ms.end());
+  std::printf("\n  min %.2f  median %.2f ms/step  -> %d points  hash %016llx\n", ms.front(),
+              ms[ms.size() / 2], s.num_points(), static_cast<unsigned long long>(fingerprint(s)));
+  return 0;
+}
+
 } // namespace
 
 int main(int argc, char **argv) {
   bool quick = false, direct = false, sorted = false;
+  std::string load, save;
+  int grow = 0, steps = 20, threads = 1;
   for (int a = 1; a < argc; ++a) {
     quick |= std::strcmp(argv[a], "--quick") == 0;
     direct |= std::strcmp(argv[a], "--direct") == 0;
     sorted |= std::strcmp(argv[a], "--sorted") == 0;
+    const bool has_value = a + 1 < argc;
+    if (has_value && std::strcmp(argv[a], "--load") == 0)
+      load = argv[++a];
+    else if (has_value && std::strcmp(argv[a], "--save") == 0)
+      save = argv[++a];
+    else if (has_value && std::strcmp(argv[a], "--grow") == 0)
+      grow = std::atoi(argv[++a]);
+    else if (has_value && std::strcmp(argv[a], "--steps") == 0)
+      steps = std::max(1, std::atoi(argv[++a]));
+    else if (has_value && std::strcmp(argv[a], "--threads") == 0)
+      threads = std::atoi(argv[++a]);
+  }
+  try {
+    if (grow > 0 && !save.empty()) {
+      Params p;
+      p.threads = threads;
+      save_surface(grow_to(grow, p, false, false), save);
+      return 0;
+    }
+    if (!load.empty())
+      return step_saved(load, steps, threads);
+  } catch (const std::exception &e) {
+    std::fprintf(stderr, "bench_step: %s\n", e.what());
+    return 2;
   }
   std::vector<int32_t> sizes = {10'000, 100'000};
   if (!quick)
