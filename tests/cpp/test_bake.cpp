@@ -278,6 +278,14 @@ Surface cube_from_mesh() {
   return from_mesh(v, idx, sizes, Params{});
 }
 
+// A corner of a cube cut off: three faces on the axis planes and a slanted
+// one, x + y + z = 9, whose fan faces are coplanar up to float rounding.
+Surface tetrahedron_from_mesh() {
+  const std::vector<glm::vec3> v = {{0, 0, 0}, {9, 0, 0}, {0, 9, 0}, {0, 0, 9}};
+  const std::vector<std::array<int32_t, 3>> f = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};
+  return from_mesh(v, f, Params{});
+}
+
 } // namespace
 
 TEST(Bake, Primitives) {
@@ -289,6 +297,10 @@ TEST(Bake, Primitives) {
 TEST(Bake, SurfacesFromMeshes) {
   verify_all(cube_from_mesh(), {2, 0, true}, "cube from_mesh");
   verify_all(torus_from_mesh(), {0, 0, true}, "torus from_mesh");
+  // Orientations evaluated in double alone found a few hundred touching
+  // pairs among the slanted face's fans; each decimation round then failed
+  // its check and the mesh came back undecimated.
+  verify_all(tetrahedron_from_mesh(), {2, 0, true}, "tetrahedron from_mesh");
 }
 
 TEST(Bake, GrownSurfaces) {
