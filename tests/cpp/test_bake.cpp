@@ -423,6 +423,36 @@ TEST(Bake, BadInputIsRefused) {
   EXPECT_THROW(parse_bake_normals("vertex"), InvalidInput);
 }
 
+TEST(Bake, DecimationKeepsIntersectionsTheBakeAlreadyHad) {
+  // Two loose cubes that overlap: the bake crosses itself where they meet,
+  // and decimation must neither fix nor count those crossings (it used to
+  // count them as its own in every round and give up undecimated).
+  std::vector<glm::vec3> v;
+  std::vector<int32_t> idx, sizes;
+  const std::vector<int32_t> quads = {0, 2, 3, 1, 4, 5, 7, 6, 0, 1, 5, 4,
+                                      2, 6, 7, 3, 0, 4, 6, 2, 1, 3, 7, 5};
+  for (float shift : {0.0f, 4.1f}) {
+    const auto base = static_cast<int32_t>(v.size());
+    for (int k = 0; k < 8; ++k)
+      v.push_back({(k & 1 ? 3.0f : -3.0f) + shift, k & 2 ? 3.0f : -3.0f, k & 4 ? 3.0f : -3.0f});
+    for (int32_t q : quads)
+      idx.push_back(base + q);
+    sizes.insert(sizes.end(), 6, 4);
+  }
+  const Surface s = from_mesh(v, idx, sizes, Params{});
+  const BakedMesh plain = bake(s);
+  const auto crossings0 = find_self_intersections(points_of(plain), plain.face_list()).size();
+  ASSERT_GT(crossings0, 0u);
+  BakeOptions o;
+  o.target_faces = static_cast<int64_t>(plain.mesh.n_faces()) / 4;
+  const BakedMesh dec = bake(s, o);
+  EXPECT_FALSE(dec.stats.decimation_undone);
+  EXPECT_EQ(dec.stats.decimation_rounds, 1);
+  EXPECT_LT(dec.stats.topology.faces, plain.stats.topology.faces / 2);
+  EXPECT_EQ(dec.stats.topology.components, 2);
+  EXPECT_EQ(find_self_intersections(points_of(dec), dec.face_list()).size(), crossings0);
+}
+
 TEST(Bake, SelfIntersectionFinderSeesACrossing) {
   const std::vector<glm::vec3> p = {{0, 0, 0},        {2, 0, 0},       {0, 2, 0},
                                     {0.5f, 0.5f, -1}, {0.5f, 0.5f, 1}, {3, 3, 0}};

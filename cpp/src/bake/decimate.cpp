@@ -1,5 +1,9 @@
 #include "velogrow/bake/decimate.hpp"
 
+#include <algorithm>
+#include <array>
+#include <set>
+
 #include <OpenMesh/Tools/Decimater/DecimaterT.hh>
 #include <OpenMesh/Tools/Decimater/ModHausdorffT.hh>
 #include <OpenMesh/Tools/Decimater/ModNormalFlippingT.hh>
@@ -20,6 +24,18 @@ bool same_topology(const MeshTopology &a, const MeshTopology &b) {
          a.euler == b.euler && b.nonmanifold_vertices == 0 && b.unused_vertices == 0;
 }
 
+// A face pair named by its corners (sorted, each face's corners sorted), so
+// it can be recognised after decimation renumbers faces.
+using FacePairKey = std::array<int32_t, 6>;
+
+FacePairKey pair_key(std::array<int32_t, 3> a, std::array<int32_t, 3> b) {
+  std::sort(a.begin(), a.end());
+  std::sort(b.begin(), b.end());
+  if (b < a)
+    std::swap(a, b);
+  return {a[0], a[1], a[2], b[0], b[1], b[2]};
+}
+
 std::vector<glm::vec3> points_of(const BakeMesh &m) {
   std::vector<glm::vec3> p(m.n_vertices());
   for (auto v : m.vertices()) {
@@ -37,15 +53,18 @@ void decimate(BakedMesh &baked, int64_t target_faces, double max_error) {
   baked.stats.faces_before_decimation = topo0.faces;
   const auto n = static_cast<std::size_t>(original.n_vertices());
   std::vector<uint8_t> locked(n, 0);
+  std::set<FacePairKey> existing;
   {
     // Intersections the bake already has are not decimation's to fix; keep
     // them as they are so the verification below judges only new ones.
     const auto pts = points_of(original);
     const auto faces = baked.face_list();
-    for (const auto &pr : find_self_intersections(pts, faces))
+    for (const auto &pr : find_self_intersections(pts, faces)) {
+      existing.insert(pair_key(faces[pr[0]], faces[pr[1]]));
       for (int32_t f : pr)
         for (int32_t v : faces[f])
           locked[v] = 1;
+    }
   }
   bool lock_boundary = false;
   for (int round = 1; round <= kDecimateMaxRounds; ++round) {
@@ -92,7 +111,20 @@ void decimate(BakedMesh &baked, int64_t target_faces, double max_error) {
     BakedMesh trial;
     trial.mesh = m;
     const auto faces = trial.face_list();
-    const auto hits = find_self_intersections(points_of(m), faces);
+    std::vector<std::array<int32_t, 2>> hits;
+    {
+      // Only new intersections count: the locked faces of those the bake
+      // had are still there (counting them failed every round).
+      auto source_of = [&](const std::array<int32_t, 3> &f) {
+        std::array<int32_t, 3> out{};
+        for (int k = 0; k < 3; ++k)
+          out[k] = m.property(source, m.vertex_handle(static_cast<unsigned>(f[k])));
+        return out;
+      };
+      for (const auto &pr : find_self_intersections(points_of(m), faces))
+        if (!existing.contains(pair_key(source_of(faces[pr[0]]), source_of(faces[pr[1]]))))
+          hits.push_back(pr);
+    }
     if (hits.empty()) {
       baked.point_index.assign(m.n_vertices(), 0);
       for (auto v : m.vertices())
