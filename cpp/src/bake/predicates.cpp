@@ -2,7 +2,6 @@
 
 #include <array>
 #include <cmath>
-#include <vector>
 
 namespace velogrow {
 
@@ -29,21 +28,23 @@ Pair two_product(double a, double b) {
 }
 
 // A nonoverlapping expansion: its components sum exactly to the value, and
-// the largest component carries the sign.
+// the largest component carries the sign. Each add grows it by at most one
+// component, so kCapacity bounds the adds (192 for orient3d).
 class Expansion {
 public:
+  static constexpr std::size_t kCapacity = 192;
   void add(double x) {
     // Grow-Expansion with zero elimination.
     std::size_t k = 0;
-    for (double c : parts_) {
-      const Pair s = two_sum(x, c);
+    for (std::size_t j = 0; j < size_; ++j) {
+      const Pair s = two_sum(x, parts_[j]);
       if (s.lo != 0.0)
         parts_[k++] = s.lo;
       x = s.hi;
     }
-    parts_.resize(k);
+    size_ = k;
     if (x != 0.0)
-      parts_.push_back(x);
+      parts_[size_++] = x;
   }
   // Adds sign * a * b * c exactly (four products of doubles).
   void add_product(double sign, double a, double b, double c) {
@@ -61,13 +62,14 @@ public:
   }
   int sign() const {
     // Components grow in magnitude; the last one dominates the sum.
-    if (parts_.empty())
+    if (size_ == 0)
       return 0;
-    return parts_.back() > 0.0 ? 1 : -1;
+    return parts_[size_ - 1] > 0.0 ? 1 : -1;
   }
 
 private:
-  std::vector<double> parts_;
+  std::array<double, kCapacity> parts_;
+  std::size_t size_ = 0;
 };
 
 int sgn(double x) {
