@@ -1,6 +1,10 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <map>
+#include <random>
 
 #include <glm/geometric.hpp>
 
@@ -8,6 +12,7 @@
 #include "velogrow/core/errors.hpp"
 #include "velogrow/sim/resample.hpp"
 #include "velogrow/surface/check.hpp"
+#include "velogrow/surface/primitives.hpp"
 
 using namespace velogrow;
 using velogrow::testing::grid_patch;
@@ -185,4 +190,51 @@ TEST(Step, RefusesAStepThatWouldGrowWithoutBound) {
   p.r_min = 0.4f;
   s.set_params(p);
   EXPECT_NO_THROW(s.step());
+}
+
+namespace {
+// Edges whose two triangles' normals are more than acos(-0.55) = 123 degrees
+// apart: the surface folds back within one edge there.
+int creased_edges(const Surface &s) {
+  const auto &P = s.positions();
+  std::map<std::pair<int32_t, int32_t>, glm::vec3> seen;
+  int creased = 0;
+  for (const auto &t : s.triangle_list()) {
+    const glm::vec3 n = glm::normalize(glm::cross(P[t[1]] - P[t[0]], P[t[2]] - P[t[0]]));
+    for (int k = 0; k < 3; ++k) {
+      const auto key = std::minmax(t[k], t[(k + 1) % 3]);
+      const auto [it, fresh] = seen.emplace(key, n);
+      if (!fresh)
+        creased += glm::dot(it->second, n) < -0.55f;
+    }
+  }
+  return creased;
+}
+} // namespace
+
+TEST(Step, CreasedFansAreSmoothedOut) {
+  // A plane crumpled at the sampling scale (random heights up to 1.2 r_max)
+  // that slides sideways. Tangential relaxation alone kept its creases and
+  // made more (45 -> 41 after three steps; each can fold a fan through
+  // itself under strain); relaxation along the normal on creased fans takes
+  // them out (45 -> 2).
+  Surface s = make_plane(14.0f, 14.0f, Params{});
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> height(-1.2f, 1.2f);
+  for (int32_t i = 0; i < s.num_points(); ++i)
+    if (!s.is_boundary(i))
+      s.positions()[i].z = height(rng);
+  s.recompute_normals();
+  const int before = creased_edges(s);
+  ASSERT_GT(before, 30);
+  for (int step = 0; step < 3; ++step) {
+    for (int32_t i = 0; i < s.num_points(); ++i)
+      s.velocities()[i] = {0.3f, 0.0f, 0.0f};
+    s.step();
+  }
+  const int after = creased_edges(s);
+  std::printf("[ crease ] %d creased edges -> %d\n", before, after);
+  EXPECT_LT(after, before / 4);
+  // A thorn's tip stays sharp (OpsThorn's tests): the bound is past the
+  // creases around a tip of valence 3.
 }

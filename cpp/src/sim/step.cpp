@@ -1,6 +1,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -22,6 +23,32 @@ using Clock = std::chrono::steady_clock;
 // evolution_control.hpp); above check.hpp's floor for short edges.
 constexpr float kLinkedFloor = 0.8f;
 constexpr float kReachFraction = 0.75f;
+// A fan is creased where two consecutive triangles' normals are more than
+// acos(kCreaseCos) apart; relaxation there also acts along the normal, at
+// kCreaseSmoothing x relax (0.3 at the default relax). The bound is past the
+// -0.5 of a thin thorn's tip of valence 3 (consecutive normals 120 degrees
+// apart around it), which must stay sharp.
+constexpr float kCreaseCos = -0.55f;
+constexpr float kCreaseSmoothing = 1.5f;
+// Below this normal offset of the ring's centroid (x r_min) the smoothing
+// would move a point by less than 0.015 r_min, and the fan is not looked at.
+constexpr float kCreaseMinOffset = 0.05f;
+
+// Whether the closed fan of the point at p with ring r (at least 3 points)
+// is creased (see kCreaseCos). Out of line: inlined into the displacement
+// loop, it cost 1.5 ms per step at 115k points though it almost never runs.
+[[gnu::noinline]] bool creased_fan(const glm::vec3 *P, std::span<const int32_t> r, glm::vec3 p) {
+  const auto v = r.size();
+  glm::vec3 prev = glm::cross(P[r[v - 1]] - p, P[r[0]] - p);
+  for (std::size_t k = 0; k < v; ++k) {
+    const glm::vec3 cur = glm::cross(P[r[k]] - p, P[r[k + 1 == v ? 0 : k + 1]] - p);
+    const float d = glm::dot(prev, cur);
+    if (d < 0.0f && d * d > kCreaseCos * kCreaseCos * glm::dot(prev, prev) * glm::dot(cur, cur))
+      return true;
+    prev = cur;
+  }
+  return false;
+}
 
 double ms_since(Clock::time_point t) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
@@ -160,6 +187,7 @@ StepStats StepWorkspace::advance(Surface &s) {
     vel_disp_.resize(static_cast<std::size_t>(n));
     const float relax = prm.relax;
     const float rmin2 = prm.r_min * prm.r_min;
+    const float crease_offset2 = kCreaseMinOffset * kCreaseMinOffset * rmin2;
     worker_max_.assign(static_cast<std::size_t>(workers), 0.0f);
     // The first substep also lists the edges longer than r_max (only those
     // near it need the square root; the margin keeps the test exact).
@@ -204,12 +232,24 @@ StepStats StepWorkspace::advance(Surface &s) {
         // Tangential relaxation rides along with motion, so it is checked by
         // evolution control like any other displacement. It acts where the
         // surface moves and where a refused fuse left a short edge.
+        //
+        // On a creased fan it also acts along the normal. Under strong
+        // tangential strain a patch crumples at the sampling scale: its fans
+        // zig-zag, and moves that turn no triangle over and bring no point
+        // within reach of another part then fold non-adjacent triangles of
+        // one fan through each other (the rule in evolution_control.hpp
+        // sees points, not triangles). Smoothing the crease out before it
+        // folds takes most crumples away (README: How a step works); a fan
+        // without a crease moves exactly as before.
         if (relax > 0.0f && !s.is_boundary(i)) {
           const bool moving = d.x != 0.0f || d.y != 0.0f || d.z != 0.0f;
           if (moving || shortest2 < rmin2) {
             c = c / static_cast<float>(r.size()) - pi;
-            c -= glm::dot(c, N[i]) * N[i];
+            const float along = glm::dot(c, N[i]);
+            c -= along * N[i];
             d += relax * c;
+            if (along * along > crease_offset2 && r.size() >= 3 && creased_fan(Pd, r, pi))
+              d += (kCreaseSmoothing * relax * along) * N[i];
           }
         }
         vel_disp_[static_cast<std::size_t>(i)] = Vs[i] * h;
