@@ -8,6 +8,11 @@ primitive and by the first words of the error, and the share of short edges
 after each step (up to a run's first failure). Not a test: it measures.
 
     .venv/bin/python bench/stress_fields.py [--seed 2] [--runs 300] [--strain 0.3] [--steps N]
+                                            [--intersections]
+
+--intersections also bakes the surface after every step that passes check()
+and counts the runs and steps whose mesh crosses itself (local tangles under
+strain; slower).
 """
 
 import argparse
@@ -18,13 +23,14 @@ import numpy as np
 import velogrow as vg
 
 
-def run_one(seed, strain_max, lengths=None, waists=None, steps=0, tally=None):
+def run_one(seed, strain_max, lengths=None, waists=None, steps=0, tally=None, crossed=None):
     """(kind, failing step or None, points, error); appends each step's edge
     lengths / r_min to `lengths`, and the seed to `waists` if a step ended
     with an edge below 0.5 r_min on a waist (tolerated), when given. `steps`
     > 0 fixes the number of steps (else 5..39, drawn per run). `tally` (a
     Counter) gets the splits the valence cap deferred and the runs whose
-    valence reached the cap."""
+    valence reached the cap. `crossed` (a list) gets, per step that passed
+    check(), the number of self-intersecting face pairs of its bake."""
     rng = np.random.default_rng(seed)
     kind = str(rng.choice(["sphere", "disc", "plane"]))
     scale = float(rng.choice([0.02, 1.0, 50.0]))
@@ -64,6 +70,8 @@ def run_one(seed, strain_max, lengths=None, waists=None, steps=0, tally=None):
             rep = s.check()
         except vg.InvariantError as e:
             return kind, t, s.num_points, str(e)
+        if crossed is not None:
+            crossed.append(s.to_mesh(check_intersections=True).stats["self_intersections"])
         if waists is not None and rep.waist_edges and seed not in waists:
             waists.append(seed)
         if s.num_points > 60000:
@@ -79,12 +87,19 @@ def main():
     ap.add_argument("--show", type=int, default=10, help="failing runs to list")
     ap.add_argument("--steps", type=int, default=0,
                     help="steps per run (default: 5..39, drawn per run)")
+    ap.add_argument("--intersections", action="store_true",
+                    help="count the runs and steps whose bake crosses itself")
     a = ap.parse_args()
     seeds = np.random.default_rng(a.seed).integers(0, 2**31, size=a.runs)
     kinds, failed, why, listed = collections.Counter(), collections.Counter(), collections.Counter(), []
     lengths, waists, tally = [], [], collections.Counter()
+    crossed_runs, crossed_steps = [], 0
     for seed in seeds:
-        kind, t, n, err = run_one(int(seed), a.strain, lengths, waists, a.steps, tally)
+        crossed = [] if a.intersections else None
+        kind, t, n, err = run_one(int(seed), a.strain, lengths, waists, a.steps, tally, crossed)
+        if crossed and any(crossed):
+            crossed_runs.append(int(seed))
+            crossed_steps += sum(1 for c in crossed if c)
         kinds[kind] += 1
         if err:
             failed[kind] += 1
@@ -101,6 +116,10 @@ def main():
           f" valence 16: {tally['runs at valence 16']}")
     print(f"  runs with a step ending with an edge below 0.5 r_min on a waist (tolerated): {len(waists)}"
           + (f" (seeds {', '.join(map(str, waists[:5]))})" if waists else ""))
+    if a.intersections:
+        print(f"  runs whose bake crosses itself at some step: {len(crossed_runs)} ({crossed_steps}"
+              " steps)" + (f" (seeds {', '.join(map(str, crossed_runs[:5]))})" if crossed_runs
+                           else ""))
     for w, c in why.most_common():
         print(f"  {c:4d}  {w} ...")
     for row in listed[:a.show]:
