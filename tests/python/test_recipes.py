@@ -167,6 +167,16 @@ def test_recipe_checks_after_every_step(name):
 
 
 @pytest.mark.parametrize("name", GOOD)
+def test_grown_model_bakes_without_crossing_itself(name):
+    # Under strain a crumpled fan could fold through itself (the mushroom
+    # cloud's skirt at seed 0: 6 crossing face pairs) until relaxation
+    # smoothed creased fans along the normal.
+    for seed in (0, 1):
+        m = surface(name, seed=seed).to_mesh(check_intersections=True)
+        assert m.stats["self_intersections"] == 0, (seed, m.stats["self_intersections"])
+
+
+@pytest.mark.parametrize("name", GOOD)
 def test_two_seeds_differ_and_one_seed_repeats(name):
     a = surface(name, seed=1)
     b = recipes.build(name, seed=1)
