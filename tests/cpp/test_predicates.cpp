@@ -1,4 +1,4 @@
-// Exact orientation predicates (bake/predicates.hpp) against CGAL's exact
+// Exact orientation predicates (geom/predicates.hpp) against CGAL's exact
 // predicates, on float points that lie on a plane or a line up to rounding:
 // the cases where a plain double evaluation gets the sign wrong.
 #include <gtest/gtest.h>
@@ -12,7 +12,7 @@
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #endif
 
-#include "velogrow/bake/predicates.hpp"
+#include "velogrow/geom/predicates.hpp"
 
 using namespace velogrow;
 

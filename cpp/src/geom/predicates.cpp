@@ -1,4 +1,4 @@
-#include "velogrow/bake/predicates.hpp"
+#include "velogrow/geom/predicates.hpp"
 
 #include <array>
 #include <cmath>
