@@ -7,6 +7,7 @@
 #include <glm/geometric.hpp>
 
 #include "fixtures.hpp"
+#include "velogrow/bake/self_intersections.hpp"
 #include "velogrow/sim/evolution_control.hpp"
 #include "velogrow/sim/grid.hpp"
 #include "velogrow/sim/resample.hpp"
@@ -200,4 +201,74 @@ TEST(EvolutionControl, ScanListHasNeighboursThatBothMovedByTheirVelocityAlone) {
   int64_t out_of_range = 0;
   expect_scan_covers_every_edge_out_of_range(s, r, out_of_range);
   EXPECT_EQ(out_of_range, 1);
+}
+
+namespace {
+
+// A flat hexagonal fan (centre 0, ring 1..6 at radius 1) and moves taking
+// its ring twice around the centre: ring point k to 120 k degrees, the
+// first lap at heights 0, 0, 0.5, the second at 0.5, 0.5, 0. Every
+// triangle still faces up, and all points are linked, none ends within
+// `floor` of another; but the triangles (0, 2, 3) and (0, 5, 6) cross.
+struct FoldingFan {
+  Surface s;
+  std::vector<glm::vec3> disp;
+};
+
+FoldingFan folding_fan() {
+  std::vector<glm::vec3> v{{0.0f, 0.0f, 0.0f}};
+  std::vector<std::array<int32_t, 3>> f;
+  for (int k = 0; k < 6; ++k) {
+    const float a = static_cast<float>(k) * 3.14159265f / 3.0f;
+    v.push_back({std::cos(a), std::sin(a), 0.0f});
+    f.push_back({0, 1 + k, 1 + (k + 1) % 6});
+  }
+  FoldingFan ff{Surface::from_triangles(v, f, Params{}),
+                std::vector<glm::vec3>(7, glm::vec3(0.0f))};
+  const float heights[6] = {0.0f, 0.0f, 0.5f, 0.5f, 0.5f, 0.0f};
+  for (int k = 0; k < 6; ++k) {
+    const float a = static_cast<float>(k) * 2.0f * 3.14159265f / 3.0f;
+    ff.disp[static_cast<std::size_t>(1 + k)] =
+        glm::vec3(std::cos(a), std::sin(a), heights[k]) - v[static_cast<std::size_t>(1 + k)];
+  }
+  return ff;
+}
+
+std::size_t crossings_after(const Surface &s, const MoveResult &r) {
+  return find_self_intersections(r.after, s.triangle_list()).size();
+}
+
+} // namespace
+
+TEST(EvolutionControl, AFanAtRestIsNotFoldedThroughItselfByItsRing) {
+  // The centre does not move, so it judges no move; its fan is looked at
+  // where its ring goes, and the ring is held (ring point 1 stays put: 5).
+  auto [s, disp] = folding_fan();
+  ASSERT_EQ(s.triangle_list().size(), 6u);
+  for (int threads : {1, 2}) {
+    const MoveResult r = move(s, disp, disp, threads);
+    EXPECT_EQ(crossings_after(s, r), 0u) << threads;
+    EXPECT_EQ(r.held, 5) << threads;
+  }
+  // Unchecked, the same moves cross.
+  EXPECT_EQ(
+      find_self_intersections(std::vector<glm::vec3>(s.positions().begin(), s.positions().end()),
+                              s.triangle_list())
+          .size(),
+      0u);
+  std::vector<glm::vec3> moved(s.positions().begin(), s.positions().end());
+  for (std::size_t k = 0; k < moved.size(); ++k)
+    moved[k] += disp[k];
+  EXPECT_GT(find_self_intersections(moved, s.triangle_list()).size(), 0u);
+}
+
+TEST(EvolutionControl, AMovingCentreDoesNotFoldItsFanThroughItself) {
+  // The centre rises a little: its own guard finds the fold (where its ring
+  // is going), holds it, and the fix-up then holds the five moving ring
+  // points.
+  auto [s, disp] = folding_fan();
+  disp[0] = {0.0f, 0.0f, 0.01f};
+  const MoveResult r = move(s, disp, disp, 1);
+  EXPECT_EQ(crossings_after(s, r), 0u);
+  EXPECT_EQ(r.held, 6);
 }

@@ -6,6 +6,7 @@
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>
 
+#include "velogrow/geom/fan.hpp"
 #include "velogrow/sim/candidate_filter.hpp"
 #include "velogrow/sim/parallel.hpp"
 
@@ -22,6 +23,52 @@ static_assert(SpatialHash::kColumnSlack >= kCandidateSlack);
 bool inside(const SpatialHash::Box &b, glm::vec3 q) {
   return q.x >= b.lo.x && q.y >= b.lo.y && q.z >= b.lo.z && q.x <= b.hi.x && q.y <= b.hi.y &&
          q.z <= b.hi.z;
+}
+
+// Whether, after the move of the fan's centre from p to dest (its ring r at
+// P + disp), two of its triangles that share only the centre meet where they
+// did not before (a fan that already crossed itself is not made to freeze).
+// Out of line: it runs only for a fan that is not a graph over the centre's
+// normal.
+[[gnu::noinline]] bool fan_folds(const glm::vec3 *P, std::span<const glm::vec3> disp,
+                                 std::span<const int32_t> r, bool closed, glm::vec3 p,
+                                 glm::vec3 dest) {
+  const int v = static_cast<int>(r.size());
+  glm::vec3 now[kMaxValence], then[kMaxValence];
+  for (int k = 0; k < v; ++k) {
+    now[k] = P[r[k]];
+    then[k] = now[k] + disp[static_cast<std::size_t>(r[k])];
+  }
+  return fan_folds_through_itself(dest, then, v, closed, &p, now);
+}
+
+// Whether the fan of x, moving from the positions P to those of `to` (x to
+// o1), turns a triangle over or folds through itself where it did not (a
+// fan that does not move does neither).
+template <class To>
+bool fan_goes_wrong(const Surface &s, int32_t x, const glm::vec3 *P, glm::vec3 o1, To to) {
+  const auto r = s.ring(x);
+  const int v = static_cast<int>(r.size());
+  const bool closed = !s.is_boundary(x);
+  const int faces = closed ? v : v - 1;
+  glm::vec3 now[kMaxValence], then[kMaxValence];
+  const glm::vec3 o0 = P[x];
+  bool moved = o0 != o1;
+  for (int k = 0; k < v; ++k) {
+    now[k] = P[r[k]];
+    then[k] = to(r[k]);
+    moved |= now[k] != then[k];
+  }
+  if (!moved)
+    return false;
+  for (int f = 0; f < faces; ++f) {
+    const int f1 = f + 1 == v ? 0 : f + 1;
+    if (glm::dot(glm::cross(now[f] - o0, now[f1] - o0), glm::cross(then[f] - o1, then[f1] - o1)) <
+        0.0f)
+      return true;
+  }
+  return faces >= 3 && !fan_is_graph_over(o1, then, v, closed, s.normals()[x]) &&
+         fan_folds_through_itself(o1, then, v, closed, &o0, now);
 }
 
 } // namespace
@@ -55,6 +102,10 @@ int64_t controlled_move(Surface &s, std::span<const glm::vec3> disp, const glm::
     scratch.marks2.resize(static_cast<std::size_t>(workers));
   if (scratch.gathers.size() < static_cast<std::size_t>(workers))
     scratch.gathers.resize(static_cast<std::size_t>(workers));
+  if (scratch.recheck_lists.size() < static_cast<std::size_t>(workers))
+    scratch.recheck_lists.resize(static_cast<std::size_t>(workers));
+  for (auto &l : scratch.recheck_lists)
+    l.clear();
   if (scratch.held_lists.size() < static_cast<std::size_t>(workers))
     scratch.held_lists.resize(static_cast<std::size_t>(workers));
   for (auto &l : scratch.held_lists)
@@ -77,6 +128,7 @@ int64_t controlled_move(Surface &s, std::span<const glm::vec3> disp, const glm::
   parallel_for(n, workers, [&](int64_t b, int64_t e, int w) {
     auto &mark2 = scratch.marks2[static_cast<std::size_t>(w)];
     auto &held_list = scratch.held_lists[static_cast<std::size_t>(w)];
+    auto &recheck_list = scratch.recheck_lists[static_cast<std::size_t>(w)];
     auto &scan_list = scratch.scan_lists[static_cast<std::size_t>(w)];
     if (mark2.size() < static_cast<std::size_t>(n))
       mark2.resize(static_cast<std::size_t>(n), 0);
@@ -158,6 +210,12 @@ int64_t controlled_move(Surface &s, std::span<const glm::vec3> disp, const glm::
       if (d.x == 0.0f && d.y == 0.0f && d.z == 0.0f) {
         if (to_scan)
           scan_list.push_back(i);
+        // At rest, i checks no move of its own, but its fan moves with its
+        // ring; one that may go wrong is looked at in the fix-up below,
+        // where its ring's moves are final.
+        if (fan_goes_wrong(s, i, Pp, p,
+                           [&](int32_t y) { return Pp[y] + disp[static_cast<std::size_t>(y)]; }))
+          recheck_list.push_back(i);
         continue;
       }
       if (me.cell != cur_cell) {
@@ -233,30 +291,43 @@ int64_t controlled_move(Surface &s, std::span<const glm::vec3> disp, const glm::
         // Fold guard: none of i's triangles may turn over, judged where its
         // corners are going (judging against the corners' old positions
         // holds points of thin triangles that simply move with their
-        // neighbours).
+        // neighbours), nor may two of them fold through each other where
+        // they did not (fan.hpp; looked at only when the fan, where it is
+        // going, is not a graph over n_i).
         // Each corner is read once: the second corner of one triangle is
         // the first of the next.
+        float l2_then = 0.0f; // |then|^2 of the corner last read
         auto corner = [&](int32_t k, glm::vec3 &now, glm::vec3 &then) {
           const glm::vec3 c = Pp[k];
           now = c - p;
           then = c + disp[static_cast<std::size_t>(k)] - dest;
           const float l2 = glm::dot(then, then);
+          l2_then = l2;
           edge_lo2 = std::min(edge_lo2, l2);
           edge_hi2 = std::max(edge_hi2, l2);
         };
         edge_lo2 = faces > 0 ? in_hi2 : 0.0f; // no triangle: look again
         edge_hi2 = 0.0f;
-        glm::vec3 a, a2;
+        glm::vec3 a(0.0f), a2(0.0f);
         if (faces > 0)
           corner(r[0], a, a2);
+        FanGraphTest graph(ni, a2, l2_then);
         for (int k = 0; k < faces; ++k) {
           glm::vec3 c, c2;
-          corner(r[k + 1 == v ? 0 : k + 1], c, c2);
-          if (glm::dot(glm::cross(a, c), glm::cross(a2, c2)) <= 0.0f) {
+          const bool closing = k + 1 == v;
+          corner(r[closing ? 0 : k + 1], c, c2);
+          const glm::vec3 n2 = glm::cross(a2, c2);
+          if (glm::dot(glm::cross(a, c), n2) <= 0.0f) {
             why = 1;
             return false;
           }
+          graph.add(n2, c2, l2_then, closing);
           a = c, a2 = c2;
+        }
+        const bool closed = faces == v;
+        if (faces >= 3 && !graph.holds(closed) && fan_folds(Pp, disp, r, closed, p, dest)) {
+          why = 1;
+          return false;
         }
         q = dest;
         // Fast path: flag, without branches, the gathered points that could
@@ -319,9 +390,11 @@ int64_t controlled_move(Surface &s, std::span<const glm::vec3> disp, const glm::
           ok = allowed(dest);
         }
       }
-      if (ok)
+      if (ok) {
         next[static_cast<std::size_t>(i)] = dest;
-      else {
+        if (dest != full)
+          recheck_list.push_back(i);
+      } else {
         held[static_cast<std::size_t>(i)] = static_cast<uint8_t>(why);
         held_list.push_back(i);
       }
@@ -336,49 +409,71 @@ int64_t controlled_move(Surface &s, std::span<const glm::vec3> disp, const glm::
   int64_t total = 0;
   for (const auto &l : scratch.held_lists)
     total += static_cast<int64_t>(l.size());
-  // A point judged against where a linked neighbour was going must not end
-  // within `floor` of it when that neighbour was held after all; hold such
-  // points too, until nothing changes. Holding is monotone (a point is held
-  // when a held neighbour is too close), so the result is the same in any
-  // order; only moving neighbours of newly held points are rechecked.
+  // Each move was judged with its neighbours where they were going; for
+  // those that were held, or moved by their velocity alone (off plan), two
+  // more rules hold until nothing changes:
+  //   - a point must not end within `floor` of a held neighbour it was
+  //     judged against where that neighbour was going: it is held too;
+  //   - a fan with an off-plan point, or the fan of a point at rest that
+  //     may go wrong (above), must not, where its points now go, turn a
+  //     triangle over or fold through itself where it did not: its centre
+  //     and ring are then all held, which puts the fan back.
+  // Holding is monotone, and the points are visited in index order, so the
+  // result does not depend on the thread count; only the fans around newly
+  // held points are looked at again.
   auto &cand = scratch.candidates;
   auto &fresh = scratch.fresh;
   cand.clear();
-  auto add_neighbours = [&](int32_t o) {
+  auto add_fan = [&](int32_t o) {
+    cand.push_back(o);
     for (int32_t x : s.ring(o))
-      if (!held[static_cast<std::size_t>(x)] && next[static_cast<std::size_t>(x)] != Pp[x])
-        cand.push_back(x);
+      cand.push_back(x);
   };
-  for (const auto &l : scratch.held_lists)
-    for (int32_t o : l)
-      add_neighbours(o);
+  for (const auto &lists : {&scratch.held_lists, &scratch.recheck_lists})
+    for (const auto &l : *lists)
+      for (int32_t o : l)
+        add_fan(o);
+  auto moving = [&](int32_t x) {
+    return !held[static_cast<std::size_t>(x)] && next[static_cast<std::size_t>(x)] != Pp[x];
+  };
+  auto hold = [&](int32_t x, uint8_t why) {
+    held[static_cast<std::size_t>(x)] = why;
+    next[static_cast<std::size_t>(x)] = Pp[x];
+    ++total;
+    fresh.push_back(x);
+    if (to_scan)
+      scratch.scan_lists[0].push_back(x);
+  };
   while (!cand.empty()) {
     std::sort(cand.begin(), cand.end());
     cand.erase(std::unique(cand.begin(), cand.end()), cand.end());
     fresh.clear();
     for (int32_t i : cand) {
-      if (held[static_cast<std::size_t>(i)])
-        continue;
-      const glm::vec3 q = next[static_cast<std::size_t>(i)];
-      for (int32_t o : s.ring(i)) {
-        if (!held[static_cast<std::size_t>(o)])
-          continue;
-        const glm::vec3 a = Pp[o] - q, b = Pp[o] - Pp[i];
-        const float now2 = glm::dot(a, a);
-        if (now2 < floor2 && now2 < glm::dot(b, b)) {
-          held[static_cast<std::size_t>(i)] = 4;
-          next[static_cast<std::size_t>(i)] = Pp[i];
-          ++total;
-          fresh.push_back(i);
-          if (to_scan)
-            scratch.scan_lists[0].push_back(i);
-          break;
+      if (moving(i)) {
+        const glm::vec3 q = next[static_cast<std::size_t>(i)];
+        for (int32_t o : s.ring(i)) {
+          if (!held[static_cast<std::size_t>(o)])
+            continue;
+          const glm::vec3 a = Pp[o] - q, b = Pp[o] - Pp[i];
+          const float now2 = glm::dot(a, a);
+          if (now2 < floor2 && now2 < glm::dot(b, b)) {
+            hold(i, 4);
+            break;
+          }
         }
+      }
+      if (fan_goes_wrong(s, i, Pp, next[static_cast<std::size_t>(i)],
+                         [&](int32_t y) { return next[static_cast<std::size_t>(y)]; })) {
+        if (moving(i))
+          hold(i, 1);
+        for (int32_t x : s.ring(i))
+          if (moving(x))
+            hold(x, 1);
       }
     }
     cand.clear();
     for (int32_t o : fresh)
-      add_neighbours(o);
+      add_fan(o);
   }
   auto &Pm = s.positions();
   parallel_for(n, workers, [&](int64_t b, int64_t e, int) {

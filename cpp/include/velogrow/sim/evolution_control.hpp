@@ -9,7 +9,8 @@
 // destination by topology:
 //
 //   A move of point i from p to p' is refused (i is "held" for this
-//   substep) if it turns one of i's triangles over (fold guard), or if i
+//   substep) if it turns one of i's triangles over or makes two of them
+//   fold through each other (fold guard; geom/fan.hpp), or if i
 //   approaches a point q (|q - p'| < |q - p|, with q taken both where it is
 //   and where it is about to move) that is
 //     - not locally connected and comes within `reach`, or
@@ -33,8 +34,9 @@
 // a small margin for rounding, and only those are judged (both kernels in
 // candidate_filter.hpp). Only when one of them would hold the move is the
 // exact grid query run (same candidates in the same order as a plain query,
-// so the same reason is reported). The fix-up pass for held neighbours
-// rechecks only the moving neighbours of held points.
+// so the same reason is reported). The fix-up pass (points that were judged
+// against a neighbour's move that did not happen, and fans of points at
+// rest) looks only around held, off-plan and listed points.
 #include <algorithm>
 #include <cstdint>
 #include <span>
@@ -72,6 +74,9 @@ struct EvolutionScratch {
   std::vector<Gather> gathers;
   std::vector<std::vector<uint64_t>> marks2;
   std::vector<std::vector<int32_t>> held_lists;
+  // Points that moved by their velocity alone, and points at rest whose fan
+  // may go wrong as their ring moves.
+  std::vector<std::vector<int32_t>> recheck_lists;
   std::vector<std::vector<int32_t>> scan_lists;
   std::vector<glm::vec3> next;
   std::vector<int32_t> candidates, fresh;
