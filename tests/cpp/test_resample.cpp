@@ -7,6 +7,7 @@
 #include <glm/geometric.hpp>
 
 #include "fixtures.hpp"
+#include "velogrow/bake/self_intersections.hpp"
 #include "velogrow/core/errors.hpp"
 #include "velogrow/io/surface_file.hpp"
 #include "velogrow/sim/resample.hpp"
@@ -522,4 +523,22 @@ TEST(Resample, DensityRoundsThatStopConvergingKeepTheirBestRound) {
     EXPECT_GE(r.min_valence, 3);
     EXPECT_LE(r.max_valence, kMaxValence);
   }
+}
+
+TEST(Resample, NoFuseOrFlipFoldsAFanThroughItself) {
+  // 24 points cut from a disc under strong strain (bench/stress_fields.py,
+  // seed 2132147592, step 31), just after the move. Its resampling takes a
+  // fuse and a flip that would each make two triangles of one fan, sharing
+  // only its centre, cross (one crossing pair is left when neither is
+  // checked); the fuse goes to another candidate position or is refused,
+  // and the flip is refused.
+  Surface s = load_surface(VELOGROW_TEST_DATA "/strained_patch_before_resample.vgt");
+  ASSERT_EQ(s.num_points(), 24);
+  auto crossings = [&] { return find_self_intersections(s.positions(), s.triangle_list()).size(); };
+  ASSERT_EQ(crossings(), 0u);
+  StepStats st;
+  resample(s, st);
+  EXPECT_GT(st.fused, 0);
+  EXPECT_GT(st.flipped, 0);
+  EXPECT_EQ(crossings(), 0u);
 }

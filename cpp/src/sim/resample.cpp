@@ -9,6 +9,7 @@
 
 #include <glm/geometric.hpp>
 
+#include "velogrow/geom/fan.hpp"
 #include "velogrow/sim/parallel.hpp"
 #include "velogrow/surface/neck.hpp"
 
@@ -70,6 +71,37 @@ constexpr float kSliver = 1e-4f;
 bool degenerate(const glm::vec3 &n, const glm::vec3 &a, const glm::vec3 &b, const glm::vec3 &c) {
   const float l2 = std::max({length2(b - a), length2(c - a), length2(c - b)});
   return !(length2(n) > kSliver * kSliver * l2 * l2);
+}
+
+// Whether the fan around o of the points ids[0..v) (at pos(id)) has two
+// triangles sharing only o that meet; the cheap test over n first (fan.hpp).
+template <class Pos>
+bool fan_folds(glm::vec3 o, const int32_t *ids, int v, bool closed, glm::vec3 n, Pos pos) {
+  glm::vec3 r[kMaxValence];
+  for (int k = 0; k < v; ++k)
+    r[k] = pos(ids[k]);
+  return !fan_is_graph_over(o, r, v, closed, n) && fan_folds_through_itself(o, r, v, closed);
+}
+
+// Whether x's fan as it is now folds through itself. A fan that already
+// does is not made to refuse the operations around it: they would be
+// refused for good.
+bool fan_folds_now(const Surface &s, int32_t x) {
+  const auto r = s.ring(x);
+  const auto &P = s.positions();
+  return fan_folds(P[x], r.data(), static_cast<int>(r.size()), !s.is_boundary(x), s.normals()[x],
+                   [&](int32_t y) { return P[y]; });
+}
+
+// Whether resampling would make x's fan fold through itself: with x's ring
+// ids[0..v) and positions pos(), where x's present fan does not. (Motion is
+// guarded against the same in evolution_control.hpp; a fuse, a flip or a
+// centring moves triangles too, and under strong strain they made most of
+// the folds that remained.)
+template <class Pos>
+bool would_fold(const Surface &s, int32_t x, glm::vec3 o, const int32_t *ids, int v, bool closed,
+                glm::vec3 n, Pos pos) {
+  return fan_folds(o, ids, v, closed, n, pos) && !fan_folds_now(s, x);
 }
 
 } // namespace
@@ -175,9 +207,9 @@ CollapseVeto collapse_edge(Surface &s, int32_t i, int32_t j, float stretch, floa
   // A fuse must not leave an edge shorter than the one it removes.
   const float short2 = floor2 >= 0.0f ? floor2 : length2(P[i] - P[j]);
   CollapseVeto geometric = CollapseVeto::LongEdge;
-  glm::vec3 target{};
-  bool found_target = false;
-  for (int c = 0; c < num_candidates && !found_target; ++c) {
+  bool fits[3] = {false, false, false};
+  bool any_fits = false;
+  for (int c = 0; c < num_candidates; ++c) {
     const glm::vec3 t = candidates[c];
     bool ok = true;
     for (int k = 0; k < np && ok; ++k) {
@@ -191,12 +223,10 @@ CollapseVeto collapse_edge(Surface &s, int32_t i, int32_t j, float stretch, floa
         ok = lu <= r_max2 && lw <= r_max2 && lu > short2 && lw > short2;
       }
     }
-    if (ok) {
-      target = t;
-      found_target = true;
-    }
+    fits[c] = ok;
+    any_fits |= ok;
   }
-  if (!found_target)
+  if (!any_fits)
     return geometric;
   const bool new_boundary = bi || bj;
   int32_t chain[kMaxValence + 1];
@@ -244,6 +274,40 @@ CollapseVeto collapse_edge(Surface &s, int32_t i, int32_t j, float stretch, floa
   // Valence 3 inside is the invariant's floor (a capped neck fuses to one).
   if (len < (new_boundary ? 2 : 3))
     return CollapseVeto::Valence;
+  // The first candidate that fits and makes no fan the fuse changes -- the
+  // fused point's and its neighbours' -- fold through itself.
+  glm::vec3 nt(0.0f);
+  for (int k = 0; k < np; ++k)
+    nt += pairs[k].old_normal;
+  auto folds_a_fan = [&](glm::vec3 t) {
+    const auto at = [&](int32_t y) { return y == i || y == j ? t : P[y]; };
+    if (fan_folds(t, chain, len, !new_boundary, nt, at) && !fan_folds_now(s, i) &&
+        !fan_folds_now(s, j))
+      return true;
+    for (int k = 0; k < len; ++k) {
+      const int32_t x = chain[k];
+      int32_t ids[kMaxValence];
+      int m = 0;
+      for (int32_t y : s.ring(x)) {
+        const int32_t z = y == j ? i : y; // a and b hold both: one goes
+        if (m == 0 || ids[m - 1] != z)
+          ids[m++] = z;
+      }
+      const bool closed = !s.is_boundary(x);
+      if (closed && m > 1 && ids[m - 1] == ids[0])
+        --m;
+      if (would_fold(s, x, P[x], ids, m, closed, s.normals()[x], at))
+        return true;
+    }
+    return false;
+  };
+  int pick = -1;
+  for (int c = 0; c < num_candidates && pick < 0; ++c)
+    if (fits[c] && !folds_a_fan(candidates[c]))
+      pick = c;
+  if (pick < 0)
+    return CollapseVeto::Fold;
+  const glm::vec3 target = candidates[pick];
 
   // Commit.
   s.merge_attributes(i, j);
@@ -308,6 +372,26 @@ bool flip_edge(Surface &s, int32_t i, int32_t j) {
   const glm::vec3 avg = o1 / lo1 + o2 / lo2;
   if (glm::dot(n1, avg) <= 0.0f || glm::dot(n2, avg) <= 0.0f || glm::dot(n1, n2) <= 0.0f)
     return false;
+  // Nor may it make the fan of one of the quad's corners fold through
+  // itself: i and j lose an edge, a and b gain one.
+  {
+    const auto at = [&](int32_t y) { return P[y]; };
+    for (int32_t x : {i, j, a, b}) {
+      const int32_t drop = x == i ? j : x == j ? i : -1;
+      const int32_t after = x == a ? i : x == b ? j : -1, add = x == a ? b : a;
+      int32_t ids[kMaxValence];
+      int m = 0;
+      for (int32_t y : s.ring(x)) {
+        if (y == drop)
+          continue;
+        ids[m++] = y;
+        if (y == after)
+          ids[m++] = add;
+      }
+      if (would_fold(s, x, P[x], ids, m, !s.is_boundary(x), s.normals()[x], at))
+        return false;
+    }
+  }
   ring_remove_at(s, i, s.find_in_ring(i, j));       // i: b, j, a -> b, a
   ring_remove_at(s, j, s.find_in_ring(j, i));       // j: a, i, b -> a, b
   ring_insert_after(s, a, s.find_in_ring(a, i), b); // a: i, b, j
@@ -475,6 +559,16 @@ void centre_spawned_point(Surface &s, int32_t m) {
     // shortest edge, and turns no triangle over.
     if (l2 > rmax2 || l2 <= shortest ||
         glm::dot(tri_normal(P[m], a, b), tri_normal(q, a, b)) <= 0.0f)
+      return;
+  }
+  // Nor make m's fan, or a neighbour's, fold through itself.
+  const auto at = [&](int32_t y) { return y == m ? q : P[y]; };
+  if (would_fold(s, m, q, r.data(), v, true, n, at))
+    return;
+  for (int32_t x : r) {
+    const auto rx = s.ring(x);
+    if (would_fold(s, x, P[x], rx.data(), static_cast<int>(rx.size()), !s.is_boundary(x),
+                   s.normals()[x], at))
       return;
   }
   P[m] = q;
