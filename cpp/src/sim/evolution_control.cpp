@@ -121,6 +121,16 @@ int64_t controlled_move(Surface &s, std::span<const glm::vec3> disp, const glm::
   const float in_lo2 = rmin * rmin * 1.00001f, in_hi2 = rmax * rmax * 0.99999f;
   const auto entries = grid.entries();
 
+  // Which points move, a byte each: points at rest look at their ring's.
+  auto &moves = scratch.moves;
+  moves.resize(static_cast<std::size_t>(n));
+  parallel_for(n, workers, [&](int64_t b, int64_t e, int) {
+    for (int64_t i = b; i < e; ++i) {
+      const glm::vec3 d = disp[static_cast<std::size_t>(i)];
+      moves[static_cast<std::size_t>(i)] = d.x != 0.0f || d.y != 0.0f || d.z != 0.0f;
+    }
+  });
+
   // Points are visited cell by cell (the grid's order): the cells a query
   // touches are then shared by the points of one cell and stay in cache.
   // Each point's outcome depends only on the state at the start of the
@@ -212,9 +222,14 @@ int64_t controlled_move(Surface &s, std::span<const glm::vec3> disp, const glm::
           scan_list.push_back(i);
         // At rest, i checks no move of its own, but its fan moves with its
         // ring; one that may go wrong is looked at in the fix-up below,
-        // where its ring's moves are final.
-        if (fan_goes_wrong(s, i, Pp, p,
-                           [&](int32_t y) { return Pp[y] + disp[static_cast<std::size_t>(y)]; }))
+        // where its ring's moves are final. (Most points at rest have a
+        // ring at rest: a look at the ring's moves alone settles those.)
+        uint8_t ring_moves = 0;
+        for (int32_t y : s.ring(i))
+          ring_moves |= moves[static_cast<std::size_t>(y)];
+        if (ring_moves && fan_goes_wrong(s, i, Pp, p, [&](int32_t y) {
+              return Pp[y] + disp[static_cast<std::size_t>(y)];
+            }))
           recheck_list.push_back(i);
         continue;
       }

@@ -79,6 +79,7 @@ struct EvolutionScratch {
   std::vector<std::vector<int32_t>> recheck_lists;
   std::vector<std::vector<int32_t>> scan_lists;
   std::vector<glm::vec3> next;
+  std::vector<uint8_t> moves; // whether each point's displacement is not zero
   std::vector<int32_t> candidates, fresh;
   uint64_t generation = 0;
 };
