@@ -25,28 +25,13 @@ bool inside(const SpatialHash::Box &b, glm::vec3 q) {
          q.z <= b.hi.z;
 }
 
-// Whether, after the move of the fan's centre from p to dest (its ring r at
-// P + disp), two of its triangles that share only the centre meet where they
-// did not before (a fan that already crossed itself is not made to freeze).
-// Out of line: it runs only for a fan that is not a graph over the centre's
-// normal.
-[[gnu::noinline]] bool fan_folds(const glm::vec3 *P, std::span<const glm::vec3> disp,
-                                 std::span<const int32_t> r, bool closed, glm::vec3 p,
-                                 glm::vec3 dest) {
-  const int v = static_cast<int>(r.size());
-  glm::vec3 now[kMaxValence], then[kMaxValence];
-  for (int k = 0; k < v; ++k) {
-    now[k] = P[r[k]];
-    then[k] = now[k] + disp[static_cast<std::size_t>(r[k])];
-  }
-  return fan_folds_through_itself(dest, then, v, closed, &p, now);
-}
-
 // Whether the fan of x, moving from the positions P to those of `to` (x to
 // o1), turns a triangle over or folds through itself where it did not (a
-// fan that does not move does neither).
+// fan that does not move does neither). Out of line: the fold guard calls it
+// only for a fan that is not a graph over the centre's normal.
 template <class To>
-bool fan_goes_wrong(const Surface &s, int32_t x, const glm::vec3 *P, glm::vec3 o1, To to) {
+[[gnu::noinline]] bool fan_goes_wrong(const Surface &s, int32_t x, const glm::vec3 *P, glm::vec3 o1,
+                                      To to) {
   const auto r = s.ring(x);
   const int v = static_cast<int>(r.size());
   const bool closed = !s.is_boundary(x);
@@ -340,7 +325,9 @@ int64_t controlled_move(Surface &s, std::span<const glm::vec3> disp, const glm::
           a = c, a2 = c2;
         }
         const bool closed = faces == v;
-        if (faces >= 3 && !graph.holds(closed) && fan_folds(Pp, disp, r, closed, p, dest)) {
+        if (faces >= 3 && !graph.holds(closed) && fan_goes_wrong(s, i, Pp, dest, [&](int32_t y) {
+              return Pp[y] + disp[static_cast<std::size_t>(y)];
+            })) {
           why = 1;
           return false;
         }
