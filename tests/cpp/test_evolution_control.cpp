@@ -8,6 +8,7 @@
 
 #include "fixtures.hpp"
 #include "velogrow/bake/self_intersections.hpp"
+#include "velogrow/io/surface_file.hpp"
 #include "velogrow/sim/evolution_control.hpp"
 #include "velogrow/sim/grid.hpp"
 #include "velogrow/sim/resample.hpp"
@@ -271,4 +272,30 @@ TEST(EvolutionControl, AMovingCentreDoesNotFoldItsFanThroughItself) {
   const MoveResult r = move(s, disp, disp, 1);
   EXPECT_EQ(crossings_after(s, r), 0u);
   EXPECT_EQ(r.held, 6);
+}
+
+TEST(EvolutionControl, NoMoveNextToAHeldPointPushesATriangleThroughAnother) {
+  // A 24-point patch cut (a ball of 4 r_max) from a strained sphere of
+  // `./dev stress` (seed 234731698, the start of step 20, velocities kept):
+  // without the look at the patches around held and off-plan points, the
+  // step's move (velocity and relaxation) pushes a triangle next to a held
+  // point through one of a neighbouring fan (two triangles sharing no point;
+  // two crossing pairs).
+  for (int threads : {1, 2}) {
+    Surface s = load_surface(VELOGROW_TEST_DATA "/strained_patch_before_move.vgt");
+    ASSERT_EQ(s.num_points(), 24);
+    auto crossings = [&] {
+      return find_self_intersections(
+                 std::vector<glm::vec3>(s.positions().begin(), s.positions().end()),
+                 s.triangle_list())
+          .size();
+    };
+    ASSERT_EQ(crossings(), 0u);
+    Params p = s.params();
+    p.threads = threads;
+    s.set_params(p);
+    const StepStats st = s.step(1);
+    EXPECT_GT(st.held, 0) << threads;
+    EXPECT_EQ(crossings(), 0u) << threads;
+  }
 }

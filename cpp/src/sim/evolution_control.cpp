@@ -431,10 +431,14 @@ int64_t controlled_move(Surface &s, std::span<const glm::vec3> disp, const glm::
     for (int32_t x : s.ring(o))
       cand.push_back(x);
   };
+  auto &patches = scratch.patches;
+  patches.clear();
   for (const auto &lists : {&scratch.held_lists, &scratch.recheck_lists})
     for (const auto &l : *lists)
-      for (int32_t o : l)
+      for (int32_t o : l) {
         add_fan(o);
+        patches.push_back(o);
+      }
   auto moving = [&](int32_t x) {
     return !held[static_cast<std::size_t>(x)] && next[static_cast<std::size_t>(x)] != Pp[x];
   };
@@ -443,10 +447,38 @@ int64_t controlled_move(Surface &s, std::span<const glm::vec3> disp, const glm::
     next[static_cast<std::size_t>(x)] = Pp[x];
     ++total;
     fresh.push_back(x);
+    patches.push_back(x);
     if (to_scan)
       scratch.scan_lists[0].push_back(x);
   };
-  while (!cand.empty()) {
+  // A patch around a point off plan -- the triangles of the fans within two
+  // edges of it -- must not, where its points now go, have two triangles
+  // sharing no corner pass through each other where they did not: the
+  // moving corners of both are held. (The rules above see points and single
+  // fans; under strong strain, a fan next to a held point was still pushed
+  // through its neighbour's.)
+  std::vector<int32_t> todo, hits;
+  auto check_patches = [&] {
+    todo.swap(patches);
+    patches.clear();
+    std::sort(todo.begin(), todo.end());
+    todo.erase(std::unique(todo.begin(), todo.end()), todo.end());
+    fresh.clear();
+    for (int32_t c : todo) {
+      hits.clear();
+      patch_crossings(s, c, Pp, next.data(), scratch.nearby, hits);
+      for (int32_t x : hits)
+        if (moving(x))
+          hold(x, 1);
+    }
+    for (int32_t o : fresh)
+      add_fan(o);
+  };
+  while (!cand.empty() || !patches.empty()) {
+    if (cand.empty()) {
+      check_patches();
+      continue;
+    }
     std::sort(cand.begin(), cand.end());
     cand.erase(std::unique(cand.begin(), cand.end()), cand.end());
     fresh.clear();

@@ -36,7 +36,10 @@
 // exact grid query run (same candidates in the same order as a plain query,
 // so the same reason is reported). The fix-up pass (points that were judged
 // against a neighbour's move that did not happen, and fans of points at
-// rest) looks only around held, off-plan and listed points.
+// rest) looks only around held, off-plan and listed points: there it also
+// holds the moving corners of two triangles sharing no point, with a corner
+// within two edges of such a point, that the move would push through each
+// other (sim/local_crossings.hpp).
 #include <algorithm>
 #include <cstdint>
 #include <span>
@@ -45,6 +48,7 @@
 #include <glm/vec3.hpp>
 
 #include "velogrow/sim/grid.hpp"
+#include "velogrow/sim/local_crossings.hpp"
 #include "velogrow/sim/parallel.hpp"
 #include "velogrow/surface/surface.hpp"
 
@@ -81,6 +85,8 @@ struct EvolutionScratch {
   std::vector<glm::vec3> next;
   std::vector<uint8_t> moves; // whether each point's displacement is not zero
   std::vector<int32_t> candidates, fresh;
+  std::vector<int32_t> patches; // centres of patches to look at for crossings
+  NearbyScratch nearby;
   uint64_t generation = 0;
 };
 
