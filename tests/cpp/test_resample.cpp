@@ -542,3 +542,19 @@ TEST(Resample, NoFuseOrFlipFoldsAFanThroughItself) {
   EXPECT_GT(st.flipped, 0);
   EXPECT_EQ(crossings(), 0u);
 }
+
+TEST(Resample, NoFusePushesATriangleThroughANeighbouringOne) {
+  // A 42-point patch cut (a ball of 2 r_max) from a strained sphere of
+  // `./dev stress` (seed 1342660972, the start of step 27, velocities kept):
+  // without the look at the triangles within two edges of a fuse, the step's
+  // stretching fuse pass pushes a triangle of a fused point's new fan through
+  // a nearby one that shares no point with it (three crossing pairs); the
+  // fuse then takes another candidate position or is refused.
+  Surface s = load_surface(VELOGROW_TEST_DATA "/strained_patch_before_fuse.vgt");
+  ASSERT_EQ(s.num_points(), 42);
+  auto crossings = [&] { return find_self_intersections(s.positions(), s.triangle_list()).size(); };
+  ASSERT_EQ(crossings(), 0u);
+  const StepStats st = s.step(1);
+  EXPECT_GT(st.fused, 0);
+  EXPECT_EQ(crossings(), 0u);
+}

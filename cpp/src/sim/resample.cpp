@@ -7,9 +7,11 @@
 #include <optional>
 #include <tuple>
 
+#include <glm/common.hpp>
 #include <glm/geometric.hpp>
 
 #include "velogrow/geom/fan.hpp"
+#include "velogrow/sim/local_crossings.hpp"
 #include "velogrow/sim/parallel.hpp"
 #include "velogrow/surface/neck.hpp"
 
@@ -17,6 +19,10 @@ namespace velogrow {
 
 namespace {
 
+// A fuse must push no triangle through one with a corner within this many
+// edges of the fused edge's ends (fuse_crosses_nearby; 1 caught fewer of the
+// stress sweep's crossings, 3 no more).
+constexpr int kNearbyRings = 2;
 // How far past r_max a fuse may stretch an edge (the spawn pass that follows
 // splits it). 1.5 keeps the halves of a split (0.75 r_max) clear of r_min.
 constexpr float kFuseStretch = 1.5f;
@@ -104,6 +110,70 @@ bool would_fold(const Surface &s, int32_t x, glm::vec3 o, const int32_t *ids, in
   return fan_folds(o, ids, v, closed, n, pos) && !fan_folds_now(s, x);
 }
 
+// Whether fusing j into i, i going to t, makes a triangle of i's new fan --
+// (i, chain[k], chain[k + 1]), `faces` of them -- meet one that shares no
+// corner with it among those with a corner within kNearbyRings edges of i or
+// j, where that one met none of the old fans of i and j: a tangle already
+// there is not made to refuse every fuse around it. (Fans folding through
+// themselves are would_fold's; under strong strain a fuse also pushed
+// triangles through those of a neighbouring fan.)
+bool fuse_crosses_nearby(const Surface &s, int32_t i, int32_t j, glm::vec3 t, const int32_t *chain,
+                         int len, int faces, NearbyScratch &near) {
+  const auto &P = s.positions();
+  const int32_t seeds[2] = {i, j};
+  triangles_around(s, seeds, kNearbyRings, near);
+  TriangleIds made[kMaxValence];
+  PlacedTriangle made_at[kMaxValence];
+  glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
+  for (int k = 0; k < faces; ++k) {
+    made[k] = {i, chain[k], chain[k + 1 == len ? 0 : k + 1]};
+    made_at[k].place(t, P[made[k][1]], P[made[k][2]]);
+    lo = glm::min(lo, made_at[k].lo), hi = glm::max(hi, made_at[k].hi);
+  }
+  auto overlap = [](glm::vec3 alo, glm::vec3 ahi, glm::vec3 blo, glm::vec3 bhi) {
+    return alo.x <= bhi.x && alo.y <= bhi.y && alo.z <= bhi.z && blo.x <= ahi.x && blo.y <= ahi.y &&
+           blo.z <= ahi.z;
+  };
+  for (const TriangleIds &u : near.triangles) {
+    // The old fans of i and j go; many others lie clear of the new fan's box.
+    if (u[0] == i || u[1] == i || u[2] == i || u[0] == j || u[1] == j || u[2] == j)
+      continue;
+    const glm::vec3 u0 = P[u[0]], u1 = P[u[1]], u2 = P[u[2]];
+    const glm::vec3 ulo = glm::min(glm::min(u0, u1), u2), uhi = glm::max(glm::max(u0, u1), u2);
+    if (!overlap(lo, hi, ulo, uhi))
+      continue;
+    PlacedTriangle pu;
+    bool placed = false, meets = false;
+    for (int k = 0; k < faces && !meets; ++k) {
+      if (!overlap(made_at[k].lo, made_at[k].hi, ulo, uhi) || share_a_corner(made[k], u))
+        continue;
+      if (!placed)
+        pu.place(u0, u1, u2), placed = true;
+      meets = triangles_cross(made_at[k], pu);
+    }
+    if (!meets)
+      continue;
+    // Did u meet one of the old fans?
+    bool met = false;
+    for (int32_t c : {i, j}) {
+      const auto r = s.ring(c);
+      const int v = static_cast<int>(r.size());
+      const int fc = s.is_boundary(c) ? v - 1 : v;
+      for (int k = 0; k < fc && !met; ++k) {
+        const TriangleIds g{c, r[k], r[k + 1 == v ? 0 : k + 1]};
+        if (share_a_corner(g, u))
+          continue;
+        PlacedTriangle pg;
+        pg.place(P[g[0]], P[g[1]], P[g[2]]);
+        met = triangles_cross(pg, pu);
+      }
+    }
+    if (!met)
+      return true;
+  }
+  return false;
+}
+
 } // namespace
 
 int32_t split_edge(Surface &s, int32_t i, int32_t j) {
@@ -151,7 +221,8 @@ int32_t split_edge(Surface &s, int32_t i, int32_t j) {
   return m;
 }
 
-CollapseVeto collapse_edge(Surface &s, int32_t i, int32_t j, float stretch, float floor2) {
+CollapseVeto collapse_edge(Surface &s, int32_t i, int32_t j, float stretch, float floor2,
+                           NearbyScratch *near) {
   if (i == j || !s.has_edge(i, j))
     return CollapseVeto::NotAnEdge;
   const int32_t a = s.left_of(i, j);
@@ -274,8 +345,10 @@ CollapseVeto collapse_edge(Surface &s, int32_t i, int32_t j, float stretch, floa
   // Valence 3 inside is the invariant's floor (a capped neck fuses to one).
   if (len < (new_boundary ? 2 : 3))
     return CollapseVeto::Valence;
-  // The first candidate that fits and makes no fan the fuse changes -- the
-  // fused point's and its neighbours' -- fold through itself.
+  // The first candidate that fits, makes no fan the fuse changes -- the
+  // fused point's and its neighbours' -- fold through itself, and pushes no
+  // new triangle through one nearby.
+  NearbyScratch local; // when the caller keeps none
   glm::vec3 nt(0.0f);
   for (int k = 0; k < np; ++k)
     nt += pairs[k].old_normal;
@@ -299,7 +372,8 @@ CollapseVeto collapse_edge(Surface &s, int32_t i, int32_t j, float stretch, floa
       if (would_fold(s, x, P[x], ids, m, closed, s.normals()[x], at))
         return true;
     }
-    return false;
+    return fuse_crosses_nearby(s, i, j, t, chain, len, new_boundary ? len - 1 : len,
+                               near ? *near : local);
   };
   int pick = -1;
   for (int c = 0; c < num_candidates && pick < 0; ++c)
@@ -603,12 +677,12 @@ bool remove_ear(Surface &s, int32_t i, int32_t j) {
 // a neighbour along the boundary, which narrows the strip by a point; the
 // new edges may be as short as (i, j), no shorter, so repeating this ends.
 // Returns true if a point was fused.
-bool fuse_along_boundary(Surface &s, int32_t i, int32_t j, float stretch) {
+bool fuse_along_boundary(Surface &s, int32_t i, int32_t j, float stretch, NearbyScratch &near) {
   const float floor2 = length2(s.positions()[i] - s.positions()[j]);
   for (const auto &[v, other] : {std::pair{i, j}, std::pair{j, i}}) {
     const auto r = s.ring(v);
     for (int32_t nb : {r.front(), r.back()})
-      if (nb != other && collapse_edge(s, nb, v, stretch, floor2) == CollapseVeto::None)
+      if (nb != other && collapse_edge(s, nb, v, stretch, floor2, &near) == CollapseVeto::None)
         return true;
   }
   return false;
@@ -757,8 +831,8 @@ bool cap_thin_neck(Surface &s, int32_t i, int32_t j, std::vector<int32_t> &touch
 // Fuses short edges, shortest first: those touching the listed points
 // (`around`), or else the given short edges of the whole surface.
 // Appends to `left` (if given) the edges below 0.5 r_min it could not take.
-void fuse_pass(Surface &s, float stretch, std::vector<int32_t> &touched, StepStats &stats,
-               bool count_refused, const std::vector<int32_t> *around,
+void fuse_pass(Surface &s, NearbyScratch &near, float stretch, std::vector<int32_t> &touched,
+               StepStats &stats, bool count_refused, const std::vector<int32_t> *around,
                std::vector<EdgeLen> *shorts = nullptr, std::vector<EdgeLen> *left = nullptr) {
   const float rmin2 = s.params().r_min * s.params().r_min;
   const auto &P = s.positions();
@@ -807,7 +881,7 @@ void fuse_pass(Surface &s, float stretch, std::vector<int32_t> &touched, StepSta
         for (int32_t w : s.ring(keep))
           touched.push_back(w);
       };
-      const CollapseVeto veto = collapse_edge(s, keep, drop, stretch);
+      const CollapseVeto veto = collapse_edge(s, keep, drop, stretch, -1.0f, &near);
       if (veto == CollapseVeto::None) {
         fused();
         continue;
@@ -834,7 +908,7 @@ void fuse_pass(Surface &s, float stretch, std::vector<int32_t> &touched, StepSta
               if (x != keep && x != drop)
                 third = x;
           for (int32_t x : {keep, rejected ? drop : -1, third})
-            if (x >= 0 && collapse_edge(s, x, v, stretch, floor2) == CollapseVeto::None) {
+            if (x >= 0 && collapse_edge(s, x, v, stretch, floor2, &near) == CollapseVeto::None) {
               ++stats.fused;
               touched.push_back(keep);
               touched.push_back(drop);
@@ -845,7 +919,7 @@ void fuse_pass(Surface &s, float stretch, std::vector<int32_t> &touched, StepSta
       };
       if (remove_tip()) {
         if (s.has_edge(keep, drop) && length2(P[keep] - P[drop]) < limit2 &&
-            collapse_edge(s, keep, drop, stretch) == CollapseVeto::None)
+            collapse_edge(s, keep, drop, stretch, -1.0f, &near) == CollapseVeto::None)
           fused();
         continue;
       }
@@ -862,7 +936,7 @@ void fuse_pass(Surface &s, float stretch, std::vector<int32_t> &touched, StepSta
       }
       if (veto == CollapseVeto::Boundary && remove_ear(s, keep, drop)) {
         removed();
-        if (collapse_edge(s, keep, drop, stretch) == CollapseVeto::None)
+        if (collapse_edge(s, keep, drop, stretch, -1.0f, &near) == CollapseVeto::None)
           fused();
         continue;
       }
@@ -870,7 +944,7 @@ void fuse_pass(Surface &s, float stretch, std::vector<int32_t> &touched, StepSta
         // Either end may go, into a neighbour along the boundary: all are touched.
         const auto rk = s.ring(keep), rd = s.ring(drop);
         const int32_t around[4] = {rk.front(), rk.back(), rd.front(), rd.back()};
-        if (fuse_along_boundary(s, keep, drop, stretch)) {
+        if (fuse_along_boundary(s, keep, drop, stretch, near)) {
           removed();
           for (int32_t v : around)
             touched.push_back(v);
@@ -883,7 +957,7 @@ void fuse_pass(Surface &s, float stretch, std::vector<int32_t> &touched, StepSta
       // beyond is thinner than the sampling holds). When the neck cuts off a
       // small tip, the tip is removed and the neck capped, then fused.
       if (veto == CollapseVeto::Link && cap_thin_neck(s, keep, drop, touched, stats)) {
-        if (collapse_edge(s, keep, drop, stretch) == CollapseVeto::None) {
+        if (collapse_edge(s, keep, drop, stretch, -1.0f, &near) == CollapseVeto::None) {
           fused();
           continue;
         }
@@ -992,11 +1066,14 @@ void resample(Surface &s, StepStats &stats) {
   resample(s, stats, resolve_threads(s.params().threads));
 }
 
-void resample(Surface &s, StepStats &stats, Workers workers, const std::vector<int32_t> *to_scan) {
+void resample(Surface &s, StepStats &stats, Workers workers, const std::vector<int32_t> *to_scan,
+              NearbyScratch *scratch) {
   const float rmax2 = s.params().r_max * s.params().r_max;
   const float rmin2 = s.params().r_min * s.params().r_min;
   const auto &P = s.positions();
   std::vector<int32_t> touched;
+  NearbyScratch local; // the guards' look at triangles nearby
+  NearbyScratch &near = scratch ? *scratch : local;
 
   // Fuse first, letting a fuse stretch edges up to kFuseStretch x r_max so a
   // compressed region can always fuse; the spawn pass then splits what was
@@ -1030,7 +1107,7 @@ void resample(Surface &s, StepStats &stats, Workers workers, const std::vector<i
       left.clear();
       touched.clear();
     }
-    fuse_pass(s, kFuseStretch, touched, stats, false, nullptr, &shorts, &left);
+    fuse_pass(s, near, kFuseStretch, touched, stats, false, nullptr, &shorts, &left);
     std::vector<int32_t> spawned;
     spawn_pass(s, stats, longs, touched, spawned, deferred);
 
@@ -1040,7 +1117,7 @@ void resample(Surface &s, StepStats &stats, Workers workers, const std::vector<i
     // strict fuse pass.
     for (int32_t m : spawned)
       centre_spawned_point(s, m);
-    fuse_pass(s, 1.0f, touched, stats, true, &spawned, nullptr, &left);
+    fuse_pass(s, near, 1.0f, touched, stats, true, &spawned, nullptr, &left);
     flip_around(s, touched, stats);
   }
   // The fuses and flips since may have lowered the valence that refused a

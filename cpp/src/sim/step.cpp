@@ -286,7 +286,7 @@ StepStats StepWorkspace::advance(Surface &s) {
     // [r_min, r_max]; when that is most of them (a surface mostly at rest),
     // the parallel scan of every edge is quicker.
     const bool few = scan_.size() < static_cast<std::size_t>(n) / 8;
-    resample(s, st, workers, few ? &scan_ : nullptr);
+    resample(s, st, workers, few ? &scan_ : nullptr, &scratch_.nearby);
     st.ms_resample += ms_since(t);
 
     t = Clock::now();

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "velogrow/sim/local_crossings.hpp"
 #include "velogrow/sim/parallel.hpp"
 #include "velogrow/sim/step_stats.hpp"
 #include "velogrow/surface/surface.hpp"
@@ -29,10 +30,14 @@ enum class CollapseVeto { None, NotAnEdge, Link, Boundary, Valence, LongEdge, Fo
 /// common neighbours are its opposite vertices), valences stay >= 3 inside
 /// (>= 2 on the boundary) and <= kMaxValence, no new edge longer than
 /// stretch x r_max nor shorter than the fused edge (or than sqrt(floor2) when
-/// floor2 >= 0), no triangle turns over. Returns the veto, None when the
-/// collapse happened.
+/// floor2 >= 0), no triangle turns over, no fan it changes folds through
+/// itself, and no triangle of the new fan meets one within two edges that
+/// shares no corner with it (unless that one met the old fans already). The
+/// first of midpoint, i, j that passes is taken. `near` (may be null) is
+/// scratch kept by a caller that fuses repeatedly. Returns the veto, None
+/// when the collapse happened.
 CollapseVeto collapse_edge(Surface &s, int32_t i, int32_t j, float stretch = 1.0f,
-                           float floor2 = -1.0f);
+                           float floor2 = -1.0f, NearbyScratch *near = nullptr);
 
 /// Flips interior edge (i, j) to the edge between its opposite vertices, if
 /// guards pass (no such edge yet, valences stay >= 4, new length in
@@ -58,8 +63,9 @@ void resample(Surface &s, StepStats &stats);
 /// pool). Given `to_scan`, the scan for short and long edges looks only at the
 /// edges of those points (repeats allowed): the caller knows that every other
 /// edge is within [r_min, r_max].
+/// `scratch` (may be null) is kept by a caller that resamples repeatedly.
 void resample(Surface &s, StepStats &stats, Workers workers,
-              const std::vector<int32_t> *to_scan = nullptr);
+              const std::vector<int32_t> *to_scan = nullptr, NearbyScratch *scratch = nullptr);
 
 /// Resamples until no edge is out of [r_min, r_max] or max_rounds pass,
 /// with tangential relaxation between rounds; used by constructors.
