@@ -11,8 +11,9 @@ struct StepStats {
   int64_t fused = 0;   ///< points removed by edge collapses and by the boundary remedies
   int64_t flipped = 0; ///< edges flipped to even out valences
   int64_t held = 0;    ///< point-substeps held by evolution control
-  /// held, by reason: fold guard (a triangle turned over or a fan folded
-  /// through itself, also in the fix-up pass), reach of another part,
+  /// held, by reason: fold guard (a triangle turned over, a fan folded
+  /// through itself, or, in the fix-up pass, two nearby triangles pushed
+  /// through each other), reach of another part,
   /// linked floor, linked floor against a held neighbour.
   int64_t held_by[4] = {0, 0, 0, 0};
   int64_t refused_fuses = 0;   ///< short edges whose collapse a guard refused
