@@ -65,7 +65,8 @@ TEST(LocalCrossings, TrianglesAroundAreTheTrianglesWithACornerWithinTheRings) {
 TEST(LocalCrossings, TrianglesCrossAgreesWithTheExactTest) {
   // Random pairs, many nearly in one plane or side by side (the float tests
   // must never decide wrongly where the exact one says they meet), at a
-  // scale and far from the origin, and pairs that only touch.
+  // scale and far from the origin, pairs that only touch and pairs with a
+  // corner next to a corner of the other.
   std::mt19937 rng(7);
   std::uniform_real_distribution<float> u(-1.0f, 1.0f);
   int met = 0, apart = 0;
@@ -81,6 +82,8 @@ TEST(LocalCrossings, TrianglesCrossAgreesWithTheExactTest) {
         }
         if (k % 7 == 0) // b's corner on a's edge: they touch
           b[0] = 0.5f * (a[0] + a[1]);
+        if (k % 11 == 0) // b's corner next to one of a's (rounding decides)
+          b[0] = a[0] + 1e-6f * scale * glm::vec3(u(rng), u(rng), u(rng));
         const bool exact = exact_meet(a, b);
         EXPECT_EQ(triangles_cross(a, b), exact) << "scale " << scale << " k " << k;
         (exact ? met : apart) += 1;

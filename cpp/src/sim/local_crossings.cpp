@@ -14,13 +14,15 @@ namespace velogrow {
 namespace {
 // Whether u lies strictly on one side of t's plane, by a margin far above
 // the rounding of the float arithmetic (about 1e-6 of the products; the
-// margin is 1e-4 of them): then they do not meet.
+// margin is 1e-4 of them): then they do not meet. The margin counts t's
+// extent too: the rounded normal tilts t's own corners off its plane by a
+// few float epsilons of it, so the test holds for slivers as well.
 bool apart_by_plane(const PlacedTriangle &t, const PlacedTriangle &u) {
   int above = 0, below = 0;
   for (const glm::vec3 &x : u.at) {
     const glm::vec3 d = x - t.at[0];
     const float h = glm::dot(t.n, d);
-    const float m = t.margin * (std::abs(d.x) + std::abs(d.y) + std::abs(d.z));
+    const float m = t.margin * (std::abs(d.x) + std::abs(d.y) + std::abs(d.z) + t.span);
     above += static_cast<int>(h > m);
     below += static_cast<int>(h < -m);
   }
@@ -63,6 +65,8 @@ void PlacedTriangle::place(const glm::vec3 &a, const glm::vec3 &b, const glm::ve
   const glm::vec3 e1 = b - a, e2 = c - a;
   n = glm::cross(e1, e2);
   margin = 1e-4f * std::sqrt(glm::dot(e1, e1) * glm::dot(e2, e2));
+  span = std::abs(e1.x) + std::abs(e1.y) + std::abs(e1.z) + std::abs(e2.x) + std::abs(e2.y) +
+         std::abs(e2.z);
 }
 
 void triangles_around(const Surface &s, std::span<const int32_t> seeds, int rings,

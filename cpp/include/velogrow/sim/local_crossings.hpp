@@ -21,7 +21,8 @@ using TriangleIds = std::array<int32_t, 3>;
 /// float tests of triangles_cross.
 struct PlacedTriangle {
   glm::vec3 at[3], lo, hi, n;
-  float margin; // of the plane test, per unit of |x - at[0]|_1
+  float margin; // of the plane test, per unit of |x - at[0]|_1 + span
+  float span;   // |at[1] - at[0]|_1 + |at[2] - at[0]|_1
   void place(const glm::vec3 &a, const glm::vec3 &b, const glm::vec3 &c);
 };
 
