@@ -280,7 +280,8 @@ TEST(EvolutionControl, NoMoveNextToAHeldPointPushesATriangleThroughAnother) {
   // without the look at the patches around held and off-plan points, the
   // step's move (velocity and relaxation) pushes a triangle next to a held
   // point through one of a neighbouring fan (two triangles sharing no point;
-  // two crossing pairs).
+  // two crossing pairs). The same result on one and two threads.
+  std::vector<std::vector<glm::vec3>> results;
   for (int threads : {1, 2}) {
     Surface s = load_surface(VELOGROW_TEST_DATA "/strained_patch_before_move.vgt");
     ASSERT_EQ(s.num_points(), 24);
@@ -297,5 +298,7 @@ TEST(EvolutionControl, NoMoveNextToAHeldPointPushesATriangleThroughAnother) {
     const StepStats st = s.step(1);
     EXPECT_GT(st.held, 0) << threads;
     EXPECT_EQ(crossings(), 0u) << threads;
+    results.emplace_back(s.positions().begin(), s.positions().end());
   }
+  EXPECT_EQ(results[0], results[1]);
 }
