@@ -457,7 +457,7 @@ int64_t controlled_move(Surface &s, std::span<const glm::vec3> disp, const glm::
   // moving corners of both are held. (The rules above see points and single
   // fans; under strong strain, a fan next to a held point was still pushed
   // through its neighbour's.)
-  std::vector<int32_t> todo, hits;
+  auto &todo = scratch.todo, &hits = scratch.hits;
   auto check_patches = [&] {
     todo.swap(patches);
     patches.clear();

@@ -116,12 +116,11 @@ bool would_fold(const Surface &s, int32_t x, glm::vec3 o, const int32_t *ids, in
 // j, where that one met none of the old fans of i and j: a tangle already
 // there is not made to refuse every fuse around it. (Fans folding through
 // themselves are would_fold's; under strong strain a fuse also pushed
-// triangles through those of a neighbouring fan.)
+// triangles through those of a neighbouring fan.) `near` holds
+// triangles_around(s, {i, j}, kNearbyRings).
 bool fuse_crosses_nearby(const Surface &s, int32_t i, int32_t j, glm::vec3 t, const int32_t *chain,
-                         int len, int faces, NearbyScratch &near) {
+                         int len, int faces, const NearbyScratch &near) {
   const auto &P = s.positions();
-  const int32_t seeds[2] = {i, j};
-  triangles_around(s, seeds, kNearbyRings, near);
   TriangleIds made[kMaxValence];
   PlacedTriangle made_at[kMaxValence];
   glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
@@ -349,6 +348,8 @@ CollapseVeto collapse_edge(Surface &s, int32_t i, int32_t j, float stretch, floa
   // fused point's and its neighbours' -- fold through itself, and pushes no
   // new triangle through one nearby.
   NearbyScratch local; // when the caller keeps none
+  NearbyScratch &nearby = near ? *near : local;
+  bool gathered = false; // the triangles near i and j, the same for every candidate
   glm::vec3 nt(0.0f);
   for (int k = 0; k < np; ++k)
     nt += pairs[k].old_normal;
@@ -372,8 +373,12 @@ CollapseVeto collapse_edge(Surface &s, int32_t i, int32_t j, float stretch, floa
       if (would_fold(s, x, P[x], ids, m, closed, s.normals()[x], at))
         return true;
     }
-    return fuse_crosses_nearby(s, i, j, t, chain, len, new_boundary ? len - 1 : len,
-                               near ? *near : local);
+    if (!gathered) {
+      const int32_t seeds[2] = {i, j};
+      triangles_around(s, seeds, kNearbyRings, nearby);
+      gathered = true;
+    }
+    return fuse_crosses_nearby(s, i, j, t, chain, len, new_boundary ? len - 1 : len, nearby);
   };
   int pick = -1;
   for (int c = 0; c < num_candidates && pick < 0; ++c)

@@ -85,7 +85,7 @@ struct EvolutionScratch {
   std::vector<glm::vec3> next;
   std::vector<uint8_t> moves; // whether each point's displacement is not zero
   std::vector<int32_t> candidates, fresh;
-  std::vector<int32_t> patches; // centres of patches to look at for crossings
+  std::vector<int32_t> patches, todo, hits; // centres of patches to look at for crossings
   NearbyScratch nearby;
   uint64_t generation = 0;
 };
