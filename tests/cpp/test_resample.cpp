@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <set>
 #include <random>
 #include <string>
 
@@ -556,5 +558,37 @@ TEST(Resample, NoFusePushesATriangleThroughANeighbouringOne) {
   ASSERT_EQ(crossings(), 0u);
   const StepStats st = s.step(1);
   EXPECT_GT(st.fused, 0);
+  EXPECT_EQ(crossings(), 0u);
+}
+
+TEST(Resample, NoFusePushesATriangleThroughOneThreeEdgesAway) {
+  // A 51-point patch cut (a ball of 2 r_max) from a strained sphere of
+  // `./dev stress` at r_max = 50 (seed 841520641, the start of step 28,
+  // velocities kept): looking only at the triangles within two edges of a
+  // fuse, the step's stretching fuse pass pushes a fused point's triangles
+  // through three triangles three edges away (six crossing pairs).
+  Surface s = load_surface(VELOGROW_TEST_DATA "/strained_patch_before_far_fuse.vgt");
+  ASSERT_EQ(s.num_points(), 51);
+  auto crossings = [&] { return find_self_intersections(s.positions(), s.triangle_list()).size(); };
+  ASSERT_EQ(crossings(), 0u);
+  const StepStats st = s.step(1);
+  EXPECT_GT(st.fused, 0);
+  EXPECT_EQ(crossings(), 0u);
+}
+
+TEST(Resample, NoFlipPushesATriangleThroughANeighbouringOne) {
+  // A 53-point patch cut (a ball of 2.5 r_max) from a strained plane of
+  // `./dev stress` (seed 1198194176, the start of step 25, velocities kept):
+  // a flip moves no point, but its two new triangles are the other half of
+  // the tetrahedron of its quad, and here a triangle next to the quad
+  // lies across it: without the look at the triangles within two edges of
+  // the quad, the step's flips around touched points leave two crossing
+  // pairs.
+  Surface s = load_surface(VELOGROW_TEST_DATA "/strained_patch_before_flip.vgt");
+  ASSERT_EQ(s.num_points(), 53);
+  auto crossings = [&] { return find_self_intersections(s.positions(), s.triangle_list()).size(); };
+  ASSERT_EQ(crossings(), 0u);
+  const StepStats st = s.step(1);
+  EXPECT_GT(st.flipped, 0);
   EXPECT_EQ(crossings(), 0u);
 }

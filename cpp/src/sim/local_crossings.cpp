@@ -69,8 +69,10 @@ void PlacedTriangle::place(const glm::vec3 &a, const glm::vec3 &b, const glm::ve
          std::abs(e2.z);
 }
 
-void triangles_around(const Surface &s, std::span<const int32_t> seeds, int rings,
-                      NearbyScratch &scratch) {
+namespace {
+// The points within `rings` edges of `seeds` into scratch.points, stamped.
+void points_around(const Surface &s, std::span<const int32_t> seeds, int rings,
+                   NearbyScratch &scratch) {
   auto &stamp = scratch.stamp;
   if (stamp.size() < static_cast<std::size_t>(s.num_points()))
     stamp.resize(static_cast<std::size_t>(s.num_points()), 0);
@@ -98,16 +100,23 @@ void triangles_around(const Surface &s, std::span<const int32_t> seeds, int ring
         }
     begin = end;
   }
-  // Each triangle once: from the smallest of its corners in the set.
+}
+
+// The triangles of the fans of scratch.points for which keep(x, a, b) holds
+// (corners sorted), each once: from the smallest of its corners in the set.
+template <class Keep> void fan_triangles(const Surface &s, NearbyScratch &scratch, Keep keep) {
+  const auto &stamp = scratch.stamp;
+  const uint32_t gen = scratch.generation;
+  auto in = [&](int32_t x) { return stamp[static_cast<std::size_t>(x)] == gen; };
   auto &tris = scratch.triangles;
   tris.clear();
-  for (int32_t x : pts) {
+  for (int32_t x : scratch.points) {
     const auto r = s.ring(x);
     const int v = static_cast<int>(r.size());
     const int faces = s.is_boundary(x) ? v - 1 : v;
     for (int k = 0; k < faces; ++k) {
       const int32_t a = r[k], b = r[k + 1 == v ? 0 : k + 1];
-      if ((in(a) && a < x) || (in(b) && b < x))
+      if (!keep(x, a, b) || (in(a) && a < x) || (in(b) && b < x))
         continue;
       TriangleIds t{x, a, b};
       if (t[0] > t[1])
@@ -119,6 +128,25 @@ void triangles_around(const Surface &s, std::span<const int32_t> seeds, int ring
       tris.push_back(t);
     }
   }
+}
+} // namespace
+
+void triangles_around(const Surface &s, std::span<const int32_t> seeds, int rings,
+                      NearbyScratch &scratch) {
+  points_around(s, seeds, rings, scratch);
+  fan_triangles(s, scratch, [](int32_t, int32_t, int32_t) { return true; });
+}
+
+void triangles_around(const Surface &s, std::span<const int32_t> seeds, int rings, glm::vec3 lo,
+                      glm::vec3 hi, NearbyScratch &scratch) {
+  points_around(s, seeds, rings, scratch);
+  const glm::vec3 *P = s.positions().data();
+  fan_triangles(s, scratch, [&](int32_t x, int32_t a, int32_t b) {
+    const glm::vec3 tlo = glm::min(glm::min(P[x], P[a]), P[b]);
+    const glm::vec3 thi = glm::max(glm::max(P[x], P[a]), P[b]);
+    return tlo.x <= hi.x && tlo.y <= hi.y && tlo.z <= hi.z && lo.x <= thi.x && lo.y <= thi.y &&
+           lo.z <= thi.z;
+  });
 }
 
 bool triangles_cross(const PlacedTriangle &a, const PlacedTriangle &b) {

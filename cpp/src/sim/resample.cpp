@@ -20,9 +20,13 @@ namespace velogrow {
 namespace {
 
 // A fuse must push no triangle through one with a corner within this many
-// edges of the fused edge's ends (fuse_crosses_nearby; 1 caught fewer of the
-// stress sweep's crossings, 3 no more).
-constexpr int kNearbyRings = 2;
+// edges of the fused edge's ends (fuse_crosses_nearby), a flip none through
+// its new triangles within this many edges of its quad (flip_crosses_nearby).
+// Under the stress sweep's strain, fuses with two rings still pushed
+// triangles three edges away through the new fan, and flips with one ring
+// left a crossing that two rings did not.
+constexpr int kFuseRings = 3;
+constexpr int kFlipRings = 2;
 // How far past r_max a fuse may stretch an edge (the spawn pass that follows
 // splits it). 1.5 keeps the halves of a split (0.75 r_max) clear of r_min.
 constexpr float kFuseStretch = 1.5f;
@@ -110,40 +114,37 @@ bool would_fold(const Surface &s, int32_t x, glm::vec3 o, const int32_t *ids, in
   return fan_folds(o, ids, v, closed, n, pos) && !fan_folds_now(s, x);
 }
 
-// Whether fusing j into i, i going to t, makes a triangle of i's new fan --
-// (i, chain[k], chain[k + 1]), `faces` of them -- meet one that shares no
-// corner with it among those with a corner within kNearbyRings edges of i or
-// j, where that one met none of the old fans of i and j: a tangle already
-// there is not made to refuse every fuse around it. (Fans folding through
-// themselves are would_fold's; under strong strain a fuse also pushed
-// triangles through those of a neighbouring fan.) `near` holds
-// triangles_around(s, {i, j}, kNearbyRings).
-bool fuse_crosses_nearby(const Surface &s, int32_t i, int32_t j, glm::vec3 t, const int32_t *chain,
-                         int len, int faces, const NearbyScratch &near) {
+// Whether one of the triangles `made` (made_at: placed where they will be)
+// meets one of `near` that shares no corner with it, has no corner in `gone`
+// (points whose triangles the operation replaces) and met none of the
+// triangles `old_fans()` lists (as they are now): a tangle already there is
+// not made to refuse every operation around it.
+template <class OldFans>
+bool made_cross_nearby(const Surface &s, const TriangleIds *made, const PlacedTriangle *made_at,
+                       int count, std::span<const int32_t> gone, const NearbyScratch &near,
+                       OldFans old_fans) {
   const auto &P = s.positions();
-  TriangleIds made[kMaxValence];
-  PlacedTriangle made_at[kMaxValence];
   glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
-  for (int k = 0; k < faces; ++k) {
-    made[k] = {i, chain[k], chain[k + 1 == len ? 0 : k + 1]};
-    made_at[k].place(t, P[made[k][1]], P[made[k][2]]);
+  for (int k = 0; k < count; ++k)
     lo = glm::min(lo, made_at[k].lo), hi = glm::max(hi, made_at[k].hi);
-  }
   auto overlap = [](glm::vec3 alo, glm::vec3 ahi, glm::vec3 blo, glm::vec3 bhi) {
     return alo.x <= bhi.x && alo.y <= bhi.y && alo.z <= bhi.z && blo.x <= ahi.x && blo.y <= ahi.y &&
            blo.z <= ahi.z;
   };
   for (const TriangleIds &u : near.triangles) {
-    // The old fans of i and j go; many others lie clear of the new fan's box.
-    if (u[0] == i || u[1] == i || u[2] == i || u[0] == j || u[1] == j || u[2] == j)
+    bool replaced = false;
+    for (int32_t g : gone)
+      replaced |= u[0] == g || u[1] == g || u[2] == g;
+    if (replaced)
       continue;
+    // Many lie clear of the made triangles' box.
     const glm::vec3 u0 = P[u[0]], u1 = P[u[1]], u2 = P[u[2]];
     const glm::vec3 ulo = glm::min(glm::min(u0, u1), u2), uhi = glm::max(glm::max(u0, u1), u2);
     if (!overlap(lo, hi, ulo, uhi))
       continue;
     PlacedTriangle pu;
     bool placed = false, meets = false;
-    for (int k = 0; k < faces && !meets; ++k) {
+    for (int k = 0; k < count && !meets; ++k) {
       if (!overlap(made_at[k].lo, made_at[k].hi, ulo, uhi) || share_a_corner(made[k], u))
         continue;
       if (!placed)
@@ -152,25 +153,70 @@ bool fuse_crosses_nearby(const Surface &s, int32_t i, int32_t j, glm::vec3 t, co
     }
     if (!meets)
       continue;
-    // Did u meet one of the old fans?
     bool met = false;
-    for (int32_t c : {i, j}) {
-      const auto r = s.ring(c);
-      const int v = static_cast<int>(r.size());
-      const int fc = s.is_boundary(c) ? v - 1 : v;
-      for (int k = 0; k < fc && !met; ++k) {
-        const TriangleIds g{c, r[k], r[k + 1 == v ? 0 : k + 1]};
-        if (share_a_corner(g, u))
-          continue;
-        PlacedTriangle pg;
-        pg.place(P[g[0]], P[g[1]], P[g[2]]);
-        met = triangles_cross(pg, pu);
-      }
-    }
+    old_fans([&](const TriangleIds &g) {
+      if (met || share_a_corner(g, u))
+        return;
+      PlacedTriangle pg;
+      pg.place(P[g[0]], P[g[1]], P[g[2]]);
+      met = triangles_cross(pg, pu);
+    });
     if (!met)
       return true;
   }
   return false;
+}
+
+// Whether fusing j into i, i going to t, makes a triangle of i's new fan --
+// (i, chain[k], chain[k + 1]), `faces` of them -- meet one that shares no
+// corner with it among those with a corner within kFuseRings edges of i or j,
+// where that one met none of the old fans of i and j. (Fans folding through
+// themselves are would_fold's; under strong strain a fuse also pushed
+// triangles through those of a neighbouring fan.) `near` holds the
+// triangles around i and j (kFuseRings) whose boxes meet that of i, j and
+// the chain.
+bool fuse_crosses_nearby(const Surface &s, int32_t i, int32_t j, glm::vec3 t, const int32_t *chain,
+                         int len, int faces, const NearbyScratch &near) {
+  const auto &P = s.positions();
+  TriangleIds made[kMaxValence];
+  PlacedTriangle made_at[kMaxValence];
+  for (int k = 0; k < faces; ++k) {
+    made[k] = {i, chain[k], chain[k + 1 == len ? 0 : k + 1]};
+    made_at[k].place(t, P[made[k][1]], P[made[k][2]]);
+  }
+  const int32_t gone[2] = {i, j}; // their old fans go
+  return made_cross_nearby(s, made, made_at, faces, gone, near, [&](auto &&visit) {
+    for (int32_t c : {i, j}) {
+      const auto r = s.ring(c);
+      const int v = static_cast<int>(r.size());
+      const int fc = s.is_boundary(c) ? v - 1 : v;
+      for (int k = 0; k < fc; ++k)
+        visit(TriangleIds{c, r[k], r[k + 1 == v ? 0 : k + 1]});
+    }
+  });
+}
+
+// Whether flipping (i, j) to (a, b) makes one of the new triangles (a, i, b)
+// and (b, j, a) meet one sharing no corner with it among those with a corner
+// within kFlipRings edges of the quad, where that one met neither of the old
+// triangles (i, j, a) and (i, b, j). A flip moves no point, but its new
+// triangles are the other half of the tetrahedron (i, j, a, b): under strong
+// strain a sheet nearby passed through it.
+bool flip_crosses_nearby(const Surface &s, int32_t i, int32_t j, int32_t a, int32_t b,
+                         NearbyScratch &near) {
+  const auto &P = s.positions();
+  const int32_t quad[4] = {i, j, a, b};
+  const glm::vec3 lo = glm::min(glm::min(P[i], P[j]), glm::min(P[a], P[b]));
+  const glm::vec3 hi = glm::max(glm::max(P[i], P[j]), glm::max(P[a], P[b]));
+  triangles_around(s, quad, kFlipRings, lo, hi, near);
+  const TriangleIds made[2] = {{a, i, b}, {b, j, a}};
+  PlacedTriangle made_at[2];
+  made_at[0].place(P[a], P[i], P[b]);
+  made_at[1].place(P[b], P[j], P[a]);
+  return made_cross_nearby(s, made, made_at, 2, {}, near, [&](auto &&visit) {
+    visit(TriangleIds{i, j, a});
+    visit(TriangleIds{i, b, j});
+  });
 }
 
 } // namespace
@@ -374,8 +420,12 @@ CollapseVeto collapse_edge(Surface &s, int32_t i, int32_t j, float stretch, floa
         return true;
     }
     if (!gathered) {
+      // Every candidate's new fan lies in the box of i, j and the chain.
+      glm::vec3 lo = glm::min(P[i], P[j]), hi = glm::max(P[i], P[j]);
+      for (int k = 0; k < len; ++k)
+        lo = glm::min(lo, P[chain[k]]), hi = glm::max(hi, P[chain[k]]);
       const int32_t seeds[2] = {i, j};
-      triangles_around(s, seeds, kNearbyRings, nearby);
+      triangles_around(s, seeds, kFuseRings, lo, hi, nearby);
       gathered = true;
     }
     return fuse_crosses_nearby(s, i, j, t, chain, len, new_boundary ? len - 1 : len, nearby);
@@ -425,7 +475,7 @@ bool flip_improves_valence(const Surface &s, int32_t i, int32_t j) {
   return improves_valence(s, i, j, s.left_of(i, j), s.right_of(i, j));
 }
 
-bool flip_edge(Surface &s, int32_t i, int32_t j) {
+bool flip_edge(Surface &s, int32_t i, int32_t j, NearbyScratch *near) {
   const int32_t a = s.left_of(i, j), b = s.right_of(i, j);
   if (a < 0 || b < 0 || a == b || s.has_edge(a, b))
     return false;
@@ -470,6 +520,11 @@ bool flip_edge(Surface &s, int32_t i, int32_t j) {
       if (would_fold(s, x, P[x], ids, m, !s.is_boundary(x), s.normals()[x], at))
         return false;
     }
+  }
+  {
+    NearbyScratch local; // when the caller keeps none
+    if (flip_crosses_nearby(s, i, j, a, b, near ? *near : local))
+      return false;
   }
   ring_remove_at(s, i, s.find_in_ring(i, j));       // i: b, j, a -> b, a
   ring_remove_at(s, j, s.find_in_ring(j, i));       // j: a, i, b -> a, b
@@ -545,7 +600,7 @@ void sort_unique(std::vector<EdgeLen> &edges, bool longest_first) {
       edges.end());
 }
 
-void flip_around(Surface &s, std::vector<int32_t> &touched, StepStats &stats) {
+void flip_around(Surface &s, std::vector<int32_t> &touched, StepStats &stats, NearbyScratch &near) {
   std::sort(touched.begin(), touched.end());
   touched.erase(std::unique(touched.begin(), touched.end()), touched.end());
   // The second sweep visits only the points next to a flip. Whether an edge
@@ -586,7 +641,7 @@ void flip_around(Surface &s, std::vector<int32_t> &touched, StepStats &stats) {
         const bool bnd = s.is_boundary(v);
         const int32_t a = at + 1 < m ? rv[at + 1] : bnd ? -1 : rv[0];
         const int32_t b = at > 0 ? rv[at - 1] : bnd ? -1 : rv[m - 1];
-        if (improves_valence(s, v, w, a, b) && flip_edge(s, v, w)) {
+        if (improves_valence(s, v, w, a, b) && flip_edge(s, v, w, &near)) {
           ++flips;
           for (int32_t x : {v, w, a, b})
             mark(x);
@@ -972,7 +1027,7 @@ void fuse_pass(Surface &s, NearbyScratch &near, float stretch, std::vector<int32
       // Else flip the short edge away when the flip is acceptable; otherwise
       // relaxation lengthens it over the next steps.
       if (s.has_edge(keep, drop) && s.left_of(e.i, e.j) >= 0 && s.right_of(e.i, e.j) >= 0 &&
-          flip_edge(s, e.i, e.j)) {
+          flip_edge(s, e.i, e.j, &near)) {
         ++stats.flipped;
         touched.push_back(e.i);
         touched.push_back(e.j);
@@ -997,7 +1052,7 @@ void fuse_pass(Surface &s, NearbyScratch &near, float stretch, std::vector<int32
 // the splits the valence cap refused to `deferred`.
 void spawn_pass(Surface &s, StepStats &stats, const std::vector<EdgeLen> &longs,
                 std::vector<int32_t> &touched, std::vector<int32_t> &spawned,
-                std::vector<EdgeLen> &deferred) {
+                std::vector<EdgeLen> &deferred, NearbyScratch &near) {
   const float rmax2 = s.params().r_max * s.params().r_max;
   const auto &P = s.positions();
   std::vector<EdgeLen> edges;
@@ -1040,7 +1095,7 @@ void spawn_pass(Surface &s, StepStats &stats, const std::vector<EdgeLen> &longs,
       // instead (the Delaunay choice; flip_edge keeps the new edge within
       // [r_min, r_max] and the quad flat). Not in the thesis, which always
       // splits.
-      if (split_lands_near_a_corner(s, e.i, e.j) && flip_edge(s, e.i, e.j)) {
+      if (split_lands_near_a_corner(s, e.i, e.j) && flip_edge(s, e.i, e.j, &near)) {
         ++stats.flipped;
         for (int32_t v : {e.i, e.j})
           touched.push_back(v);
@@ -1114,7 +1169,7 @@ void resample(Surface &s, StepStats &stats, Workers workers, const std::vector<i
     }
     fuse_pass(s, near, kFuseStretch, touched, stats, false, nullptr, &shorts, &left);
     std::vector<int32_t> spawned;
-    spawn_pass(s, stats, longs, touched, spawned, deferred);
+    spawn_pass(s, stats, longs, touched, spawned, deferred, near);
 
     // A midpoint spawned in an obtuse triangle lands next to the opposite
     // corner; slide such points tangentially to their ring's centre (when that
@@ -1123,7 +1178,7 @@ void resample(Surface &s, StepStats &stats, Workers workers, const std::vector<i
     for (int32_t m : spawned)
       centre_spawned_point(s, m);
     fuse_pass(s, near, 1.0f, touched, stats, true, &spawned, nullptr, &left);
-    flip_around(s, touched, stats);
+    flip_around(s, touched, stats, near);
   }
   // The fuses and flips since may have lowered the valence that refused a
   // split; one more try, so the edge is not left long until the next step.

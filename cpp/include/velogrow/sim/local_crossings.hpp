@@ -43,6 +43,9 @@ struct NearbyScratch {
 /// scratch.points (seeds first, then ring by ring).
 void triangles_around(const Surface &s, std::span<const int32_t> seeds, int rings,
                       NearbyScratch &scratch);
+/// The same, only those whose box meets the box [lo, hi] (closed).
+void triangles_around(const Surface &s, std::span<const int32_t> seeds, int rings, glm::vec3 lo,
+                      glm::vec3 hi, NearbyScratch &scratch);
 
 /// Whether two triangles that share no corner meet: box and plane tests in
 /// float (with margins far above their rounding), then exact signs

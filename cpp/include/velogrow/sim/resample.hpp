@@ -31,7 +31,7 @@ enum class CollapseVeto { None, NotAnEdge, Link, Boundary, Valence, LongEdge, Fo
 /// (>= 2 on the boundary) and <= kMaxValence, no new edge longer than
 /// stretch x r_max nor shorter than the fused edge (or than sqrt(floor2) when
 /// floor2 >= 0), no triangle turns over, no fan it changes folds through
-/// itself, and no triangle of the new fan meets one within two edges that
+/// itself, and no triangle of the new fan meets one within three edges that
 /// shares no corner with it (unless that one met the old fans already). The
 /// first of midpoint, i, j that passes is taken. `near` (may be null) is
 /// scratch kept by a caller that fuses repeatedly. Returns the veto, None
@@ -41,9 +41,12 @@ CollapseVeto collapse_edge(Surface &s, int32_t i, int32_t j, float stretch = 1.0
 
 /// Flips interior edge (i, j) to the edge between its opposite vertices, if
 /// guards pass (no such edge yet, valences stay >= 4, new length in
-/// [r_min, r_max], both new triangles keep the orientation). Returns true if
-/// flipped.
-bool flip_edge(Surface &s, int32_t i, int32_t j);
+/// [r_min, r_max], both new triangles keep the orientation, no fan of the
+/// quad's corners folds through itself, and neither new triangle meets one
+/// within two edges of the quad that shares no corner with it, unless that
+/// one met the old two already). `near` (may be null) is scratch kept by a
+/// caller that flips repeatedly. Returns true if flipped.
+bool flip_edge(Surface &s, int32_t i, int32_t j, NearbyScratch *near = nullptr);
 
 /// Whether flipping (i, j) brings the four valences closer to the regular
 /// 6 (4 on the boundary).
