@@ -592,3 +592,50 @@ TEST(Resample, NoFlipPushesATriangleThroughANeighbouringOne) {
   EXPECT_GT(st.flipped, 0);
   EXPECT_EQ(crossings(), 0u);
 }
+
+namespace {
+// The 3-cycles of s that bound no triangle, as twice their area over their
+// longest side squared (0 when the three points lie on one line).
+std::vector<float> open_cycle_flatness(const Surface &s) {
+  std::vector<float> out;
+  const auto &P = s.positions();
+  std::set<std::array<int32_t, 3>> faces;
+  for (auto t : s.triangle_list()) {
+    std::sort(t.begin(), t.end());
+    faces.insert(t);
+  }
+  for (int32_t u = 0; u < s.num_points(); ++u) {
+    if (s.is_dead(u))
+      continue;
+    for (int32_t v : s.ring(u))
+      for (int32_t w : s.ring(v))
+        if (u < v && v < w && s.has_edge(u, w) && !faces.count({u, v, w})) {
+          const float l2 =
+              std::max({glm::dot(P[v] - P[u], P[v] - P[u]), glm::dot(P[w] - P[u], P[w] - P[u]),
+                        glm::dot(P[w] - P[v], P[w] - P[v])});
+          out.push_back(glm::length(glm::cross(P[v] - P[u], P[w] - P[u])) / l2);
+        }
+  }
+  return out;
+}
+} // namespace
+
+TEST(Resample, NoFuseClosesAFlatCycleOfThreeEdges) {
+  // A surface caught inside resampling (a patch of `./dev stress` seed
+  // 1606478478, step 24): point 156 sits on the segment between 53 and 71,
+  // the midpoint of an earlier split of it, and fusing 62 into 53 would give
+  // 53 the edge to 71 again. The three would then form a 3-cycle bounding no
+  // triangle along which the surface lies folded flat, and the next split of
+  // (53, 71) put a point on top of 156 (twenty crossing pairs). The fuse is
+  // refused.
+  Surface s = load_surface(VELOGROW_TEST_DATA "/flat_cycle_before_fuse.vgt");
+  ASSERT_TRUE(s.has_edge(53, 62));
+  ASSERT_FALSE(s.has_edge(53, 71));
+  ASSERT_TRUE(s.has_edge(53, 156) && s.has_edge(71, 156));
+  const glm::vec3 mid = 0.5f * (s.positions()[53] + s.positions()[71]);
+  ASSERT_LT(glm::length(s.positions()[156] - mid), 1e-5f * s.params().r_max);
+  ASSERT_TRUE(open_cycle_flatness(s).empty());
+  EXPECT_EQ(collapse_edge(s, 53, 62, 1.5f), CollapseVeto::Fold);
+  for (float f : open_cycle_flatness(s))
+    EXPECT_GT(f, 0.01f);
+}

@@ -219,6 +219,44 @@ bool flip_crosses_nearby(const Surface &s, int32_t i, int32_t j, int32_t a, int3
   });
 }
 
+// A 3-cycle that bounds no triangle is flat when one of its points lies
+// within a tenth of the longest side from the line through the other two.
+// Along a flat one the surface folds flat onto itself (a point was left on
+// the segment between the other two by an earlier split of it), and the
+// next split of that segment put a point on top of the old one.
+constexpr float kFlatCycle = 0.1f;
+
+bool flat_cycle(const glm::vec3 &a, const glm::vec3 &b, const glm::vec3 &c) {
+  const float l2 = std::max({length2(b - a), length2(c - a), length2(c - b)});
+  return !(length2(tri_normal(a, b, c)) > kFlatCycle * kFlatCycle * l2 * l2);
+}
+
+// The 3-cycles (i, x, y) that fusing j into i, i's new ring being
+// chain[0..len), would make and that bound no triangle: x a neighbour from
+// j's ring, y an old neighbour of i that is not one of x's two in the chain.
+// (The link condition keeps the surface a manifold but lets such cycles
+// come; a cycle among i's old neighbours, or j's, was there already.)
+// Writes the pairs (x, y) to out, at most `room`; returns how many.
+int new_cycles(const Surface &s, int32_t i, int32_t j, const int32_t *chain, int len, bool closed,
+               int32_t (*out)[2], int room) {
+  const auto ri = s.ring(i);
+  auto old_of_i = [&](int32_t y) { return std::find(ri.begin(), ri.end(), y) != ri.end(); };
+  int found = 0;
+  for (int k = 0; k < len; ++k) {
+    const int32_t x = chain[k];
+    if (old_of_i(x))
+      continue;
+    const int32_t prev = k > 0 ? chain[k - 1] : closed ? chain[len - 1] : -1;
+    const int32_t next = k + 1 < len ? chain[k + 1] : closed ? chain[0] : -1;
+    for (int32_t y : s.ring(x))
+      if (y != i && y != j && y != prev && y != next && old_of_i(y) && found < room) {
+        out[found][0] = x, out[found][1] = y;
+        ++found;
+      }
+  }
+  return found;
+}
+
 } // namespace
 
 int32_t split_edge(Surface &s, int32_t i, int32_t j) {
@@ -390,6 +428,9 @@ CollapseVeto collapse_edge(Surface &s, int32_t i, int32_t j, float stretch, floa
   // Valence 3 inside is the invariant's floor (a capped neck fuses to one).
   if (len < (new_boundary ? 2 : 3))
     return CollapseVeto::Valence;
+  // Nor may it close a flat 3-cycle that bounds no triangle (flat_cycle).
+  int32_t cycles[2 * kMaxValence][2];
+  const int num_cycles = new_cycles(s, i, j, chain, len, !new_boundary, cycles, 2 * kMaxValence);
   // The first candidate that fits, makes no fan the fuse changes -- the
   // fused point's and its neighbours' -- fold through itself, and pushes no
   // new triangle through one nearby.
@@ -400,6 +441,9 @@ CollapseVeto collapse_edge(Surface &s, int32_t i, int32_t j, float stretch, floa
   for (int k = 0; k < np; ++k)
     nt += pairs[k].old_normal;
   auto folds_a_fan = [&](glm::vec3 t) {
+    for (int k = 0; k < num_cycles; ++k)
+      if (flat_cycle(t, P[cycles[k][0]], P[cycles[k][1]]))
+        return true;
     const auto at = [&](int32_t y) { return y == i || y == j ? t : P[y]; };
     if (fan_folds(t, chain, len, !new_boundary, nt, at) && !fan_folds_now(s, i) &&
         !fan_folds_now(s, j))

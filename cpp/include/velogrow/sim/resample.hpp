@@ -31,8 +31,10 @@ enum class CollapseVeto { None, NotAnEdge, Link, Boundary, Valence, LongEdge, Fo
 /// (>= 2 on the boundary) and <= kMaxValence, no new edge longer than
 /// stretch x r_max nor shorter than the fused edge (or than sqrt(floor2) when
 /// floor2 >= 0), no triangle turns over, no fan it changes folds through
-/// itself, and no triangle of the new fan meets one within three edges that
-/// shares no corner with it (unless that one met the old fans already). The
+/// itself, no triangle of the new fan meets one within three edges that
+/// shares no corner with it (unless that one met the old fans already), and
+/// no new 3-cycle that bounds no triangle is flat (one point within a tenth
+/// of the longest side from the line of the others). The
 /// first of midpoint, i, j that passes is taken. `near` (may be null) is
 /// scratch kept by a caller that fuses repeatedly. Returns the veto, None
 /// when the collapse happened.
