@@ -545,6 +545,20 @@ TEST(Resample, NoFuseOrFlipFoldsAFanThroughItself) {
   EXPECT_EQ(crossings(), 0u);
 }
 
+namespace {
+// Steps a patch cut from a strained run of `./dev stress` (velocities kept)
+// once: it crosses itself neither before nor after. Returns the stats.
+StepStats step_untangled(const std::string &file, int32_t points) {
+  Surface s = load_surface(std::string(VELOGROW_TEST_DATA "/") + file);
+  EXPECT_EQ(s.num_points(), points);
+  auto crossings = [&] { return find_self_intersections(s.positions(), s.triangle_list()).size(); };
+  EXPECT_EQ(crossings(), 0u);
+  const StepStats st = s.step(1);
+  EXPECT_EQ(crossings(), 0u) << file;
+  return st;
+}
+} // namespace
+
 TEST(Resample, NoFusePushesATriangleThroughANeighbouringOne) {
   // A 42-point patch cut (a ball of 2 r_max) from a strained sphere of
   // `./dev stress` (seed 1342660972, the start of step 27, velocities kept):
@@ -552,13 +566,7 @@ TEST(Resample, NoFusePushesATriangleThroughANeighbouringOne) {
   // stretching fuse pass pushes a triangle of a fused point's new fan through
   // a nearby one that shares no point with it (three crossing pairs); the
   // fuse then takes another candidate position or is refused.
-  Surface s = load_surface(VELOGROW_TEST_DATA "/strained_patch_before_fuse.vgt");
-  ASSERT_EQ(s.num_points(), 42);
-  auto crossings = [&] { return find_self_intersections(s.positions(), s.triangle_list()).size(); };
-  ASSERT_EQ(crossings(), 0u);
-  const StepStats st = s.step(1);
-  EXPECT_GT(st.fused, 0);
-  EXPECT_EQ(crossings(), 0u);
+  EXPECT_GT(step_untangled("strained_patch_before_fuse.vgt", 42).fused, 0);
 }
 
 TEST(Resample, NoFusePushesATriangleThroughOneThreeEdgesAway) {
@@ -567,30 +575,18 @@ TEST(Resample, NoFusePushesATriangleThroughOneThreeEdgesAway) {
   // velocities kept): looking only at the triangles within two edges of a
   // fuse, the step's stretching fuse pass pushes a fused point's triangles
   // through three triangles three edges away (six crossing pairs).
-  Surface s = load_surface(VELOGROW_TEST_DATA "/strained_patch_before_far_fuse.vgt");
-  ASSERT_EQ(s.num_points(), 51);
-  auto crossings = [&] { return find_self_intersections(s.positions(), s.triangle_list()).size(); };
-  ASSERT_EQ(crossings(), 0u);
-  const StepStats st = s.step(1);
-  EXPECT_GT(st.fused, 0);
-  EXPECT_EQ(crossings(), 0u);
+  EXPECT_GT(step_untangled("strained_patch_before_far_fuse.vgt", 51).fused, 0);
 }
 
 TEST(Resample, NoFlipPushesATriangleThroughANeighbouringOne) {
-  // A 53-point patch cut (a ball of 2.5 r_max) from a strained plane of
+  // A 53-point patch cut (a ball of 2.5 r_max) from a strained disc of
   // `./dev stress` (seed 1198194176, the start of step 25, velocities kept):
   // a flip moves no point, but its two new triangles are the other half of
   // the tetrahedron of its quad, and here a triangle next to the quad
   // lies across it: without the look at the triangles within two edges of
   // the quad, the step's flips around touched points leave two crossing
   // pairs.
-  Surface s = load_surface(VELOGROW_TEST_DATA "/strained_patch_before_flip.vgt");
-  ASSERT_EQ(s.num_points(), 53);
-  auto crossings = [&] { return find_self_intersections(s.positions(), s.triangle_list()).size(); };
-  ASSERT_EQ(crossings(), 0u);
-  const StepStats st = s.step(1);
-  EXPECT_GT(st.flipped, 0);
-  EXPECT_EQ(crossings(), 0u);
+  EXPECT_GT(step_untangled("strained_patch_before_flip.vgt", 53).flipped, 0);
 }
 
 namespace {
