@@ -220,11 +220,13 @@ bool flip_crosses_nearby(const Surface &s, int32_t i, int32_t j, int32_t a, int3
 }
 
 // A 3-cycle that bounds no triangle is flat when one of its points lies
-// within a tenth of the longest side from the line through the other two.
-// Along a flat one the surface folds flat onto itself (a point was left on
-// the segment between the other two by an earlier split of it), and the
-// next split of that segment put a point on top of the old one.
-constexpr float kFlatCycle = 0.1f;
+// within 1% of the longest side from the line through the other two. Along
+// a flat one the surface folds flat onto itself (a point was left on the
+// segment between the other two by an earlier split of it), and the next
+// split of that segment put a point on top of the old one. (A tenth refused
+// fuses the stress sweep needed: two more runs ended a step with an edge
+// below 0.5 r_min.)
+constexpr float kFlatCycle = 0.01f;
 
 bool flat_cycle(const glm::vec3 &a, const glm::vec3 &b, const glm::vec3 &c) {
   const float l2 = std::max({length2(b - a), length2(c - a), length2(c - b)});

@@ -33,8 +33,8 @@ enum class CollapseVeto { None, NotAnEdge, Link, Boundary, Valence, LongEdge, Fo
 /// floor2 >= 0), no triangle turns over, no fan it changes folds through
 /// itself, no triangle of the new fan meets one within three edges that
 /// shares no corner with it (unless that one met the old fans already), and
-/// no new 3-cycle that bounds no triangle is flat (one point within a tenth
-/// of the longest side from the line of the others). The
+/// no new 3-cycle that bounds no triangle is flat (one point within 1% of
+/// the longest side from the line of the others). The
 /// first of midpoint, i, j that passes is taken. `near` (may be null) is
 /// scratch kept by a caller that fuses repeatedly. Returns the veto, None
 /// when the collapse happened.
