@@ -6,6 +6,7 @@
 #include <vector>
 
 #include <glm/geometric.hpp>
+#include <glm/vector_relational.hpp>
 
 #include "fixtures.hpp"
 #include "velogrow/geom/triangle_contact.hpp"
@@ -60,6 +61,35 @@ TEST(LocalCrossings, TrianglesAroundAreTheTrianglesWithACornerWithinTheRings) {
   };
   check(velogrow::testing::grid_patch(9, 7, 0.7f));
   check(velogrow::testing::icosphere(3.0f, 2));
+}
+
+TEST(LocalCrossings, TrianglesAroundABoxAreThoseWhoseBoxesMeetIt) {
+  // The same triangles as the plain gather, less those whose box misses the
+  // given one (touching counts); boxes around a point, an edge and nothing.
+  const Surface s = velogrow::testing::icosphere(3.0f, 2);
+  const auto &P = s.positions();
+  NearbyScratch plain, boxed;
+  const int32_t c = 5;
+  const int32_t seed[1] = {c};
+  const glm::vec3 e = P[s.ring(c)[0]];
+  const std::pair<glm::vec3, glm::vec3> boxes[] = {
+      {P[c], P[c]}, {glm::min(P[c], e), glm::max(P[c], e)}, {P[c] + 100.0f, P[c] + 101.0f}};
+  for (const auto &[lo, hi] : boxes)
+    for (int rings : {1, 2, 3}) {
+      triangles_around(s, seed, rings, plain);
+      triangles_around(s, seed, rings, lo, hi, boxed);
+      std::set<TriangleIds> expected;
+      for (const TriangleIds &t : plain.triangles) {
+        const glm::vec3 tlo = glm::min(glm::min(P[t[0]], P[t[1]]), P[t[2]]);
+        const glm::vec3 thi = glm::max(glm::max(P[t[0]], P[t[1]]), P[t[2]]);
+        if (glm::all(glm::lessThanEqual(tlo, hi)) && glm::all(glm::lessThanEqual(lo, thi)))
+          expected.insert(t);
+      }
+      const std::set<TriangleIds> got(boxed.triangles.begin(), boxed.triangles.end());
+      EXPECT_EQ(got.size(), boxed.triangles.size());
+      EXPECT_EQ(got, expected) << "rings " << rings;
+      EXPECT_LT(got.size(), plain.triangles.size());
+    }
 }
 
 TEST(LocalCrossings, TrianglesCrossAgreesWithTheExactTest) {
