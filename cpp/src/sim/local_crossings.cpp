@@ -142,17 +142,14 @@ void triangles_around(const Surface &s, std::span<const int32_t> seeds, int ring
   points_around(s, seeds, rings, scratch);
   const glm::vec3 *P = s.positions().data();
   fan_triangles(s, scratch, [&](int32_t x, int32_t a, int32_t b) {
-    const glm::vec3 tlo = glm::min(glm::min(P[x], P[a]), P[b]);
-    const glm::vec3 thi = glm::max(glm::max(P[x], P[a]), P[b]);
-    return tlo.x <= hi.x && tlo.y <= hi.y && tlo.z <= hi.z && lo.x <= thi.x && lo.y <= thi.y &&
-           lo.z <= thi.z;
+    return boxes_meet(glm::min(glm::min(P[x], P[a]), P[b]), glm::max(glm::max(P[x], P[a]), P[b]),
+                      lo, hi);
   });
 }
 
 bool triangles_cross(const PlacedTriangle &a, const PlacedTriangle &b) {
   // Closed boxes: triangles that touch share a box face.
-  if (a.lo.x > b.hi.x || a.lo.y > b.hi.y || a.lo.z > b.hi.z || b.lo.x > a.hi.x || b.lo.y > a.hi.y ||
-      b.lo.z > a.hi.z)
+  if (!boxes_meet(a.lo, a.hi, b.lo, b.hi))
     return false;
   if (apart_by_plane(a, b) || apart_by_plane(b, a) || apart_in_plane(a, b))
     return false;

@@ -127,10 +127,6 @@ bool made_cross_nearby(const Surface &s, const TriangleIds *made, const PlacedTr
   glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
   for (int k = 0; k < count; ++k)
     lo = glm::min(lo, made_at[k].lo), hi = glm::max(hi, made_at[k].hi);
-  auto overlap = [](glm::vec3 alo, glm::vec3 ahi, glm::vec3 blo, glm::vec3 bhi) {
-    return alo.x <= bhi.x && alo.y <= bhi.y && alo.z <= bhi.z && blo.x <= ahi.x && blo.y <= ahi.y &&
-           blo.z <= ahi.z;
-  };
   for (const TriangleIds &u : near.triangles) {
     bool replaced = false;
     for (int32_t g : gone)
@@ -140,12 +136,12 @@ bool made_cross_nearby(const Surface &s, const TriangleIds *made, const PlacedTr
     // Many lie clear of the made triangles' box.
     const glm::vec3 u0 = P[u[0]], u1 = P[u[1]], u2 = P[u[2]];
     const glm::vec3 ulo = glm::min(glm::min(u0, u1), u2), uhi = glm::max(glm::max(u0, u1), u2);
-    if (!overlap(lo, hi, ulo, uhi))
+    if (!boxes_meet(lo, hi, ulo, uhi))
       continue;
     PlacedTriangle pu;
     bool placed = false, meets = false;
     for (int k = 0; k < count && !meets; ++k) {
-      if (!overlap(made_at[k].lo, made_at[k].hi, ulo, uhi) || share_a_corner(made[k], u))
+      if (!boxes_meet(made_at[k].lo, made_at[k].hi, ulo, uhi) || share_a_corner(made[k], u))
         continue;
       if (!placed)
         pu.place(u0, u1, u2), placed = true;

@@ -60,6 +60,13 @@ bool triangles_cross(const glm::vec3 a[3], const glm::vec3 b[3]);
 void patch_crossings(const Surface &s, int32_t centre, const glm::vec3 *before,
                      const glm::vec3 *after, NearbyScratch &scratch, std::vector<int32_t> &out);
 
+/// Whether the closed boxes [alo, ahi] and [blo, bhi] meet.
+inline bool boxes_meet(const glm::vec3 &alo, const glm::vec3 &ahi, const glm::vec3 &blo,
+                       const glm::vec3 &bhi) {
+  return alo.x <= bhi.x && alo.y <= bhi.y && alo.z <= bhi.z && blo.x <= ahi.x && blo.y <= ahi.y &&
+         blo.z <= ahi.z;
+}
+
 /// Whether t and u share a corner.
 inline bool share_a_corner(const TriangleIds &t, const TriangleIds &u) {
   for (int32_t x : t)
