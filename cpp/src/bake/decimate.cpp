@@ -17,7 +17,21 @@ namespace velogrow {
 
 namespace {
 
-using Decimater = OpenMesh::Decimater::DecimaterT<BakeMesh>;
+// The mesh the decimater works on: a BakeMesh whose is_collapse_ok, the
+// topological test the decimater asks before every collapse, is
+// collapse_is_ok: OpenMesh 9's own allocates and compares vectors on every
+// call, and took about 60% of decimating a bake. (The decimater calls
+// mesh_.is_collapse_ok on its mesh type, so this one hides the base's.)
+class DecimationMesh : public BakeMesh {
+public:
+  explicit DecimationMesh(const BakeMesh &m) : BakeMesh(m) {}
+  bool is_collapse_ok(HalfedgeHandle v0v1) const { return collapse_is_ok(*this, v0v1, ring_); }
+
+private:
+  mutable std::vector<int> ring_; // collapse_is_ok's scratch, kept between calls
+};
+
+using Decimater = OpenMesh::Decimater::DecimaterT<DecimationMesh>;
 
 bool same_topology(const MeshTopology &a, const MeshTopology &b) {
   return a.boundary_loops == b.boundary_loops && a.components == b.components &&
@@ -47,6 +61,39 @@ std::vector<glm::vec3> points_of(const BakeMesh &m) {
 
 } // namespace
 
+bool collapse_is_ok(const BakeMesh &m, BakeMesh::HalfedgeHandle v0v1, std::vector<int> &scratch) {
+  using H = BakeMesh::HalfedgeHandle;
+  using V = BakeMesh::VertexHandle;
+  if (m.has_edge_status() && m.status(m.edge_handle(v0v1)).deleted())
+    return false;
+  const H v1v0 = m.opposite_halfedge_handle(v0v1);
+  const V v0 = m.to_vertex_handle(v1v0), v1 = m.to_vertex_handle(v0v1);
+  if (m.has_vertex_status() && (m.status(v0).deleted() || m.status(v1).deleted()))
+    return false;
+  // Whether the triangle on h's side is an ear (its other two edges on the
+  // boundary); its apex to `apex`.
+  auto ear = [&](H h, V &apex) {
+    const H h1 = m.next_halfedge_handle(h), h2 = m.next_halfedge_handle(h1);
+    apex = m.to_vertex_handle(h1);
+    return m.is_boundary(m.opposite_halfedge_handle(h1)) &&
+           m.is_boundary(m.opposite_halfedge_handle(h2));
+  };
+  V vl, vr;
+  if (!m.is_boundary(v0v1) && ear(v0v1, vl))
+    return false;
+  if (!m.is_boundary(v1v0) && ear(v1v0, vr))
+    return false;
+  if (vl == vr) // the same apex, or an edge with no triangle
+    return false;
+  scratch.clear();
+  for (V w : m.vv_range(v1))
+    scratch.push_back(w.idx());
+  for (V w : m.vv_range(v0))
+    if (w != vl && w != vr && std::find(scratch.begin(), scratch.end(), w.idx()) != scratch.end())
+      return false;
+  return !(m.is_boundary(v0) && m.is_boundary(v1) && !m.is_boundary(v0v1) && !m.is_boundary(v1v0));
+}
+
 void decimate(BakedMesh &baked, int64_t target_faces, double max_error) {
   const BakeMesh &original = baked.mesh;
   const MeshTopology topo0 = mesh_topology(original);
@@ -69,7 +116,7 @@ void decimate(BakedMesh &baked, int64_t target_faces, double max_error) {
   bool lock_boundary = false;
   for (int round = 1; round <= kDecimateMaxRounds; ++round) {
     baked.stats.decimation_rounds = round;
-    BakeMesh m = original;
+    DecimationMesh m(original);
     m.request_vertex_status();
     m.request_edge_status();
     m.request_halfedge_status();
@@ -85,9 +132,9 @@ void decimate(BakedMesh &baked, int64_t target_faces, double max_error) {
     }
     {
       Decimater dec(m);
-      OpenMesh::Decimater::ModQuadricT<BakeMesh>::Handle quadric;
-      OpenMesh::Decimater::ModNormalFlippingT<BakeMesh>::Handle flipping;
-      OpenMesh::Decimater::ModHausdorffT<BakeMesh>::Handle hausdorff;
+      OpenMesh::Decimater::ModQuadricT<DecimationMesh>::Handle quadric;
+      OpenMesh::Decimater::ModNormalFlippingT<DecimationMesh>::Handle flipping;
+      OpenMesh::Decimater::ModHausdorffT<DecimationMesh>::Handle hausdorff;
       dec.add(quadric);
       dec.module(quadric).unset_max_err();
       dec.add(flipping);
@@ -135,7 +182,7 @@ void decimate(BakedMesh &baked, int64_t target_faces, double max_error) {
       m.release_halfedge_status();
       m.release_edge_status();
       m.release_vertex_status();
-      baked.mesh = std::move(m);
+      baked.mesh = std::move(static_cast<BakeMesh &>(m));
       int64_t count = 0;
       for (uint8_t l : locked)
         count += l;

@@ -2,6 +2,7 @@
 // Decimation of a baked mesh (OpenMesh Decimater: quadric priority) that
 // keeps the bake's guarantees.
 #include <cstdint>
+#include <vector>
 
 #include "velogrow/bake/baked_mesh.hpp"
 
@@ -11,6 +12,16 @@ namespace velogrow {
 inline constexpr double kDecimateMaxNormalDeviation = 45.0;
 /// Decimation passes before giving up and keeping the undecimated mesh.
 inline constexpr int kDecimateMaxRounds = 6;
+
+/// Whether collapsing the halfedge v0v1 (v0 into v1) keeps the mesh a
+/// manifold with the same topology, the decimater's test before each
+/// collapse: neither v0v1 nor its ends are deleted (when the mesh has
+/// status); neither triangle at the edge is an ear (its other two edges on
+/// the boundary); the apexes vl and vr of those triangles differ and are not
+/// both missing; v0 and v1 have no common neighbour but vl and vr (the link
+/// condition); and an edge between two boundary points is a boundary edge.
+/// `scratch` holds v1's neighbours (kept to avoid allocating per call).
+bool collapse_is_ok(const BakeMesh &m, BakeMesh::HalfedgeHandle v0v1, std::vector<int> &scratch);
 
 /// Collapses edges of `baked.mesh` by increasing quadric error down to
 /// `target_faces` faces (0: no face target) while every removed point stays
