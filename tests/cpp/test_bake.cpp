@@ -28,6 +28,7 @@
 #include "velogrow/bake/outermost.hpp"
 #include "velogrow/bake/self_intersections.hpp"
 #include "velogrow/core/errors.hpp"
+#include "velogrow/geom/point_triangle.hpp"
 #include "velogrow/surface/check.hpp"
 #include "velogrow/surface/from_mesh.hpp"
 #include "velogrow/surface/primitives.hpp"
@@ -374,6 +375,39 @@ TEST(Bake, DecimationToAnErrorKeepsFlatPlanesCheap) {
   const BakedMesh b = bake(s, o);
   verify(b, {1, 1, false}, "flat plane, max_error");
   EXPECT_LT(b.stats.topology.faces * 4, b.stats.faces_before_decimation);
+}
+
+TEST(Bake, DecimationToAnErrorKeepsEveryPointWithinIt) {
+  // A curved surface, where the bound is what stops the collapses: every
+  // point of the surface lies within max_error of the decimated mesh.
+  Surface s = make_sphere(4.0f, Params{});
+  for (int k = 0; k < 10; ++k) { // off round, so the error differs by place
+    for (int32_t i = 0; i < s.num_points(); ++i) {
+      const glm::vec3 p = s.positions()[i];
+      s.velocities()[i] = s.normals()[i] * (1.0f + 0.8f * std::sin(1.3f * p.x) * std::cos(p.z));
+    }
+    s.step(1);
+  }
+  for (const double bound : {0.05, 0.2}) {
+    BakeOptions o;
+    o.max_error = bound;
+    const BakedMesh b = bake(s, o);
+    verify(b, {2, 0, true}, "bumpy sphere, max_error");
+    EXPECT_LT(b.stats.topology.faces * 3, b.stats.faces_before_decimation * 2) << bound;
+    const auto faces = b.face_list();
+    const auto pts = points_of(b);
+    double worst = 0.0;
+    for (int32_t i = 0; i < s.num_points(); ++i) {
+      const glm::dvec3 p(s.positions()[i]);
+      double d2 = INFINITY;
+      for (const auto &f : faces)
+        d2 = std::min(d2, point_triangle_distance2(p, glm::dvec3(pts[f[0]]), glm::dvec3(pts[f[1]]),
+                                                   glm::dvec3(pts[f[2]])));
+      worst = std::max(worst, std::sqrt(d2));
+    }
+    EXPECT_LE(worst, bound * (1.0 + 1e-4)) << bound;
+    EXPECT_GT(worst, 0.3 * bound) << bound; // the bound, not the face count, held it back
+  }
 }
 
 TEST(Bake, ExportRoundTrips) {
