@@ -28,7 +28,7 @@
 #include "velogrow/bake/outermost.hpp"
 #include "velogrow/bake/self_intersections.hpp"
 #include "velogrow/core/errors.hpp"
-#include "velogrow/geom/point_triangle.hpp"
+#include "point_triangle.hpp"
 #include "velogrow/surface/check.hpp"
 #include "velogrow/surface/from_mesh.hpp"
 #include "velogrow/surface/primitives.hpp"
@@ -401,8 +401,9 @@ TEST(Bake, DecimationToAnErrorKeepsEveryPointWithinIt) {
       const glm::dvec3 p(s.positions()[i]);
       double d2 = INFINITY;
       for (const auto &f : faces)
-        d2 = std::min(d2, point_triangle_distance2(p, glm::dvec3(pts[f[0]]), glm::dvec3(pts[f[1]]),
-                                                   glm::dvec3(pts[f[2]])));
+        d2 = std::min(d2, velogrow::testing::point_triangle_distance2(p, glm::dvec3(pts[f[0]]),
+                                                                      glm::dvec3(pts[f[1]]),
+                                                                      glm::dvec3(pts[f[2]])));
       worst = std::max(worst, std::sqrt(d2));
     }
     EXPECT_LE(worst, bound * (1.0 + 1e-4)) << bound;

@@ -1,5 +1,5 @@
-// Point-triangle distance: the nearest point in each Voronoi region of the
-// triangle, against a dense sampling of the triangle.
+// The tests' point-triangle distance (point_triangle.hpp): the nearest point in
+// each Voronoi region of the triangle, and against a dense sampling of it.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -7,9 +7,11 @@
 
 #include <glm/geometric.hpp>
 
-#include "velogrow/geom/point_triangle.hpp"
+#include "point_triangle.hpp"
 
 using namespace velogrow;
+using velogrow::testing::closest_point_on_triangle;
+using velogrow::testing::point_triangle_distance2;
 
 namespace {
 

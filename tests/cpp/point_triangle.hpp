@@ -1,14 +1,18 @@
-#include "velogrow/geom/point_triangle.hpp"
-
+#pragma once
+// Distance from a point to a triangle (the closed set, interior and edges),
+// for tests that measure how far a mesh lies from points: the point of
+// triangle (a, b, c) nearest to p, by the Voronoi region of p (inside, on an
+// edge, at a corner). A degenerate triangle (corners on a line or at one
+// point) is taken as the union of its edges.
 #include <algorithm>
 
 #include <glm/geometric.hpp>
+#include <glm/vec3.hpp>
 
-namespace velogrow {
+namespace velogrow::testing {
 
-namespace {
-
-glm::dvec3 closest_on_segment(const glm::dvec3 &p, const glm::dvec3 &a, const glm::dvec3 &b) {
+inline glm::dvec3 closest_on_segment(const glm::dvec3 &p, const glm::dvec3 &a,
+                                     const glm::dvec3 &b) {
   const glm::dvec3 ab = b - a;
   const double l2 = glm::dot(ab, ab);
   if (!(l2 > 0.0))
@@ -16,15 +20,13 @@ glm::dvec3 closest_on_segment(const glm::dvec3 &p, const glm::dvec3 &a, const gl
   return a + std::clamp(glm::dot(p - a, ab) / l2, 0.0, 1.0) * ab;
 }
 
-double distance2(const glm::dvec3 &p, const glm::dvec3 &q) {
+inline double distance2(const glm::dvec3 &p, const glm::dvec3 &q) {
   const glm::dvec3 d = p - q;
   return glm::dot(d, d);
 }
 
-} // namespace
-
-glm::dvec3 closest_point_on_triangle(const glm::dvec3 &p, const glm::dvec3 &a, const glm::dvec3 &b,
-                                     const glm::dvec3 &c) {
+inline glm::dvec3 closest_point_on_triangle(const glm::dvec3 &p, const glm::dvec3 &a,
+                                            const glm::dvec3 &b, const glm::dvec3 &c) {
   // The regions, in terms of the projections of p - a, p - b, p - c on the
   // edge vectors ab and ac: a corner's region where both edges leaving it
   // point away from p; an edge's where p projects inside the edge and lies
@@ -63,9 +65,9 @@ glm::dvec3 closest_point_on_triangle(const glm::dvec3 &p, const glm::dvec3 &a, c
   return a + (vb / sum) * ab + (vc / sum) * ac;
 }
 
-double point_triangle_distance2(const glm::dvec3 &p, const glm::dvec3 &a, const glm::dvec3 &b,
-                                const glm::dvec3 &c) {
+inline double point_triangle_distance2(const glm::dvec3 &p, const glm::dvec3 &a,
+                                       const glm::dvec3 &b, const glm::dvec3 &c) {
   return distance2(p, closest_point_on_triangle(p, a, b, c));
 }
 
-} // namespace velogrow
+} // namespace velogrow::testing
