@@ -5,6 +5,7 @@
 #include <cstring>
 #include <memory>
 
+#include "claim.hpp"
 #include "common.hpp"
 #include "velogrow/bake/bake.hpp"
 #include "velogrow/bake/mesh_export.hpp"
@@ -62,6 +63,7 @@ py::dict stats_dict(const BakeStats &s) {
 
 MeshPtr to_mesh(const Surface &s, const std::string &method, const py::object &decimate,
                 const std::string &normals, bool check_intersections) {
+  SurfaceClaim claim(s);
   BakeOptions o;
   o.method = parse_bake_method(method);
   o.normals = parse_bake_normals(normals);

@@ -1,5 +1,7 @@
 #include <pybind11/pybind11.h>
 
+#include "claim.hpp"
+
 #include "velogrow/io/binary_format.hpp"
 #include "velogrow/io/surface_file.hpp"
 #include "velogrow/io/text_format.hpp"
@@ -16,6 +18,7 @@ void bind_io(py::module_ &m) {
   };
   cls.attr("save") = py::cpp_function(
       [fspath](const Surface &s, const py::handle &path) {
+        SurfaceClaim claim(s);
         const std::string p = fspath(path);
         py::gil_scoped_release release;
         save_surface(s, p);
@@ -30,9 +33,12 @@ void bind_io(py::module_ &m) {
         return load_surface(p);
       },
       py::arg("path"), "Loads a surface saved by Surface.save (binary or text)."));
-  cls.attr("to_bytes") =
-      py::cpp_function([](const Surface &s) { return py::bytes(serialize_binary(s)); },
-                       py::is_method(cls), "The binary file format as bytes.");
+  cls.attr("to_bytes") = py::cpp_function(
+      [](const Surface &s) {
+        SurfaceClaim claim(s);
+        return py::bytes(serialize_binary(s));
+      },
+      py::is_method(cls), "The binary file format as bytes.");
   cls.attr("from_bytes") = py::staticmethod(py::cpp_function(
       [](const py::bytes &b) {
         std::string_view v = b;

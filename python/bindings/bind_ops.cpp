@@ -8,6 +8,7 @@
 #include <cstring>
 #include <string>
 
+#include "claim.hpp"
 #include "common.hpp"
 #include "velogrow/ops/active.hpp"
 #include "velogrow/ops/crack.hpp"
@@ -98,51 +99,65 @@ void bind_ops(py::module_ &root) {
   py::module_ m = root.def_submodule("_ops", "Deformation operators (use velogrow.ops).");
   using py::arg;
 
-  m.def("resolve_center",
-        [](const Surface &s, const py::object &c) { return resolve_center(s, center_of(c)); });
+  m.def("resolve_center", [](const Surface &s, const py::object &c) {
+    SurfaceClaim claim(s);
+    return resolve_center(s, center_of(c));
+  });
   // --- selections ---------------------------------------------------------
   m.def("select_plane_radius",
         [](const Surface &s, const py::object &c, float radius, float depth, const py::object &w) {
+          SurfaceClaim claim(s);
           return bools(select_plane_radius(s, center_of(c), {radius, depth}, mask_of(s, w)));
         });
   m.def("select_reach", [](const Surface &s, const py::object &c, float d, const py::object &w) {
+    SurfaceClaim claim(s);
     return bools(select_reach(s, center_of(c), d, mask_of(s, w)));
   });
   m.def("select_half_space", [](const Surface &s, const py::object &o, const py::object &n,
                                 const py::object &w) {
+    SurfaceClaim claim(s);
     return bools(select_half_space(s, vec3_of(o, "origin"), vec3_of(n, "normal"), mask_of(s, w)));
   });
   m.def("select_height_band",
         [](const Surface &s, float lo, float hi, const py::object &axis, const py::object &w) {
+          SurfaceClaim claim(s);
           return bools(select_height_band(s, lo, hi, vec3_of(axis, "axis"), mask_of(s, w)));
         });
   m.def("select_label",
         [](const Surface &s, const std::string &ch, int32_t label, const py::object &w) {
+          SurfaceClaim claim(s);
           return bools(select_label(s, ch, label, mask_of(s, w)));
         });
   m.def("select_weight",
         [](const Surface &s, const std::string &ch, float lo, float hi, const py::object &w) {
+          SurfaceClaim claim(s);
           return bools(select_weight(s, ch, lo, hi, mask_of(s, w)));
         });
-  m.def("mask_from_channel",
-        [](const Surface &s, const std::string &ch) { return bools(mask_from_channel(s, ch)); });
+  m.def("mask_from_channel", [](const Surface &s, const std::string &ch) {
+    SurfaceClaim claim(s);
+    return bools(mask_from_channel(s, ch));
+  });
   m.def("write_mask", [](Surface &s, const std::string &ch, const py::object &mask) {
+    SurfaceClaim claim(s);
     write_mask(s, ch, mask_of(s, mask));
   });
 
   // --- velocity operators -------------------------------------------------
   m.def("inflate", [](Surface &s, float speed, const py::object &mask, const std::string &blend) {
+    SurfaceClaim claim(s);
     inflate(s, speed, mask_of(s, mask), blend_from_string(blend));
   });
   m.def("pull", [](Surface &s, const py::object &dir, float speed, const std::string &falloff,
                    const py::object &origin, const py::object &axis, float radius,
                    const py::object &mask, const std::string &blend) {
+    SurfaceClaim claim(s);
     pull(s, vec3_of(dir, "direction"), speed, falloff_of(falloff, origin, axis, radius),
          mask_of(s, mask), blend_from_string(blend));
   });
   m.def("radial", [](Surface &s, const py::object &origin, const py::object &axis, float speed,
                      const std::string &falloff, float radius, const py::object &mask,
                      const std::string &blend) {
+    SurfaceClaim claim(s);
     const glm::vec3 o = vec3_of(origin, "origin"), a = vec3_of(axis, "axis");
     Falloff f;
     f.shape = falloff_from_string(falloff);
@@ -151,30 +166,41 @@ void bind_ops(py::module_ &root) {
     f.radius = radius;
     radial(s, o, a, speed, f, mask_of(s, mask), blend_from_string(blend));
   });
-  m.def("erase", [](Surface &s, const py::object &mask) { erase_velocities(s, mask_of(s, mask)); });
+  m.def("erase", [](Surface &s, const py::object &mask) {
+    SurfaceClaim claim(s);
+    erase_velocities(s, mask_of(s, mask));
+  });
   m.def("color_by_speed", [](Surface &s, float max_speed, const py::object &lo,
                              const py::object &hi, const py::object &mask) {
+    SurfaceClaim claim(s);
     color_by_speed(s, max_speed, vec3_of(lo, "low"), vec3_of(hi, "high"), mask_of(s, mask));
   });
   m.def("paint_color", [](Surface &s, const py::object &color, const py::object &mask) {
+    SurfaceClaim claim(s);
     paint_color(s, vec3_of(color, "color"), mask_of(s, mask));
   });
   m.def("paint_channel", [](Surface &s, const std::string &ch, float value, const py::object &mask,
                             const std::string &blend) {
+    SurfaceClaim claim(s);
     paint_channel(s, ch, value, mask_of(s, mask), blend_from_string(blend));
   });
   m.def("gaussian", [](Surface &s, const py::object &c, float sigma, float distance, float scale,
                        const py::object &mask, const std::string &blend) {
+    SurfaceClaim claim(s);
     GaussianParams p{sigma, distance, scale, blend_from_string(blend)};
     return array_of(scaled_unitary_gaussian(s, center_of(c), p, mask_of(s, mask)));
   });
 
   // --- active operators ---------------------------------------------------
   m.def("active_names", &active_names);
-  m.def("detach", [](Surface &s, const std::string &name) { detach_active(s, name); });
+  m.def("detach", [](Surface &s, const std::string &name) {
+    SurfaceClaim claim(s);
+    detach_active(s, name);
+  });
   m.def("gravity",
         [](Surface &s, const py::object &origin, const py::object &axis,
            const py::object &direction, float strength, float duration, const py::object &mask) {
+          SurfaceClaim claim(s);
           GravityParams p;
           p.axis_origin = vec3_of(origin, "axis_origin");
           p.axis = vec3_of(axis, "axis");
@@ -185,6 +211,7 @@ void bind_ops(py::module_ &root) {
         });
   m.def("twist", [](Surface &s, const py::object &pivot, const py::object &axis,
                     float angular_speed, float angle, const py::object &mask) {
+    SurfaceClaim claim(s);
     TwistParams p;
     p.pivot = vec3_of(pivot, "pivot");
     p.axis = vec3_of(axis, "axis");
@@ -197,6 +224,7 @@ void bind_ops(py::module_ &root) {
   m.def("thorn", [](Surface &s, const py::object &c, float radius, float thinness, float scale,
                     const py::object &trend, float trend_strength, float duration, bool stop_at_end,
                     const py::object &mask, const std::string &blend) {
+    SurfaceClaim claim(s);
     ThornParams p;
     p.radius = radius;
     p.thinness = thinness;
@@ -216,6 +244,7 @@ void bind_ops(py::module_ &root) {
                      int32_t base_segments, int32_t peaks, float peak_height, float peak_asymmetry,
                      float peak_radius, float depth, uint64_t seed, const py::object &mask,
                      const std::string &blend) {
+    SurfaceClaim claim(s);
     CraterParams p{radius,      radius_variation,        base_segments, peaks,
                    peak_height, peak_asymmetry,          peak_radius,   depth,
                    seed,        blend_from_string(blend)};
@@ -225,6 +254,7 @@ void bind_ops(py::module_ &root) {
   m.def("roughen",
         [](Surface &s, int32_t regions, int32_t multiplier, float height, int32_t octaves,
            int32_t iterations, uint64_t seed, const py::object &mask, const std::string &blend) {
+          SurfaceClaim claim(s);
           RoughenParams p{
               regions, multiplier, height, octaves, iterations, seed, blend_from_string(blend)};
           const RoughenResult r = roughen(s, p, mask_of(s, mask));
@@ -238,6 +268,7 @@ void bind_ops(py::module_ &root) {
   m.def("crack", [](Surface &s, const py::object &c, float threshold, float radius,
                     int32_t max_width, float speed, uint64_t seed, const py::object &mask,
                     const std::string &blend) {
+    SurfaceClaim claim(s);
     CrackParams p{threshold, radius, max_width, speed, seed, blend_from_string(blend)};
     const CrackResult r = crack(s, center_of(c), p, mask_of(s, mask));
     return py::make_tuple(array_of(r.path), bools(r.selected), array_of(r.width), r.tree_points);
@@ -245,6 +276,7 @@ void bind_ops(py::module_ &root) {
   m.def("voronoi_regions",
         [](Surface &s, int32_t mm, int32_t iterations, uint64_t seed, const py::object &mask,
            const std::string &channel, const std::string &border_channel) {
+          SurfaceClaim claim(s);
           VoronoiParams p{mm, iterations, seed};
           const VoronoiResult r = voronoi_regions(s, p, mask_of(s, mask), channel, border_channel);
           return py::make_tuple(array_of(r.labels), points_of(r.centroids),

@@ -3,6 +3,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include "claim.hpp"
 #include "common.hpp"
 #include "velogrow/auto/petri_net.hpp"
 #include "velogrow/surface/surface.hpp"
@@ -80,7 +81,11 @@ void bind_petri(py::module_ &m) {
           "start", [](PetriNet &n, double time) { return names_of(n, n.start(time)); },
           py::arg("time") = 0.0)
       .def(
-          "advance", [](PetriNet &n, const Surface &s) { return names_of(n, n.advance(s)); },
+          "advance",
+          [](PetriNet &n, const Surface &s) {
+            SurfaceClaim claim(s);
+            return names_of(n, n.advance(s));
+          },
           py::arg("surface"))
       .def("capture_references", &PetriNet::capture_references, py::arg("surface"))
       .def_property_readonly("started", &PetriNet::started)
@@ -134,6 +139,7 @@ void bind_petri(py::module_ &m) {
       "_measure_query",
       [](const Surface &s, const std::string &query, const std::string &selection,
          const std::string &channel, const py::object &axis) {
+        SurfaceClaim claim(s);
         return PetriNet::measure(query_of(query, ">=", 0.0, selection, channel, axis), s, 0.0,
                                  nullptr);
       },

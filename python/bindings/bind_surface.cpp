@@ -5,6 +5,7 @@
 #include <cstring>
 #include <optional>
 
+#include "claim.hpp"
 #include "common.hpp"
 #include "velogrow/surface/check.hpp"
 #include "velogrow/surface/from_mesh.hpp"
@@ -29,6 +30,7 @@ void copy_rows(Array<Elem> &dst, const py::array_t<float, py::array::c_style> &s
 }
 
 py::array edges_array(const Surface &s) {
+  SurfaceClaim claim(s);
   const auto edges = s.edge_list();
   py::array_t<int32_t> out({static_cast<py::ssize_t>(edges.size()), py::ssize_t{2}});
   if (!edges.empty())
@@ -37,6 +39,7 @@ py::array edges_array(const Surface &s) {
 }
 
 py::array triangles_array(const Surface &s) {
+  SurfaceClaim claim(s);
   const auto tris = s.triangle_list();
   py::array_t<int32_t> out({static_cast<py::ssize_t>(tris.size()), py::ssize_t{3}});
   if (!tris.empty())
@@ -121,31 +124,70 @@ integer array or a sequence of index lists (n-gons allowed). Duplicate
 vertices are welded, n-gons triangulated, the result resampled to the
 surface density keeping its topology (closed stays closed, boundary loops and
 loose parts are kept).)doc")
-      .def("copy", [](const Surface &s) { return Surface(s); })
-      .def("__copy__", [](const Surface &s) { return Surface(s); })
-      .def("__deepcopy__", [](const Surface &s, py::dict) { return Surface(s); })
-      .def_property_readonly("num_points", &Surface::num_points)
-      .def_property_readonly("num_edges", &Surface::num_edges)
-      .def_property_readonly("time", &Surface::time)
-      .def_property_readonly("steps_done", &Surface::steps_done)
+      .def("copy",
+           [](const Surface &s) {
+             SurfaceClaim claim(s);
+             return Surface(s);
+           })
+      .def("__copy__",
+           [](const Surface &s) {
+             SurfaceClaim claim(s);
+             return Surface(s);
+           })
+      .def("__deepcopy__",
+           [](const Surface &s, py::dict) {
+             SurfaceClaim claim(s);
+             return Surface(s);
+           })
+      .def_property_readonly("num_points",
+                             [](const Surface &s) {
+                               SurfaceClaim claim(s);
+                               return s.num_points();
+                             })
+      .def_property_readonly("num_edges",
+                             [](const Surface &s) {
+                               SurfaceClaim claim(s);
+                               return s.num_edges();
+                             })
+      .def_property_readonly("time",
+                             [](const Surface &s) {
+                               SurfaceClaim claim(s);
+                               return s.time();
+                             })
+      .def_property_readonly("steps_done",
+                             [](const Surface &s) {
+                               SurfaceClaim claim(s);
+                               return s.steps_done();
+                             })
       .def_property(
-          "params", [](const Surface &s) { return s.params(); },
-          [](Surface &s, const Params &p) { s.set_params(p); })
+          "params",
+          [](const Surface &s) {
+            SurfaceClaim claim(s);
+            return s.params();
+          },
+          [](Surface &s, const Params &p) {
+            SurfaceClaim claim(s);
+            s.set_params(p);
+          })
       .def_property(
           "positions",
           [](const Surface &s) {
+            SurfaceClaim claim(s);
             return view_of<glm::vec3, float>(s.positions(), s.num_points(), 3);
           },
           [](Surface &s, const py::handle &a) {
+            SurfaceClaim claim(s);
             copy_rows(s.positions(), float_rows(a, "positions", s.num_points(), 3));
           },
           "(N, 3) float32 point positions.")
       .def_property(
           "normals",
           [](const Surface &s) {
+            SurfaceClaim claim(s);
             return view_of<glm::vec3, float>(s.normals(), s.num_points(), 3);
           },
           [](Surface &s, const py::handle &a) {
+            SurfaceClaim claim(s);
             auto f = float_rows(a, "normals", s.num_points(), 3);
             const float *p = f.data();
             for (int32_t i = 0; i < s.num_points(); ++i) {
@@ -164,16 +206,22 @@ loose parts are kept).)doc")
       .def_property(
           "velocities",
           [](const Surface &s) {
+            SurfaceClaim claim(s);
             return view_of<glm::vec3, float>(s.velocities(), s.num_points(), 3);
           },
           [](Surface &s, const py::handle &a) {
+            SurfaceClaim claim(s);
             copy_rows(s.velocities(), float_rows(a, "velocities", s.num_points(), 3));
           },
           "(N, 3) float32 velocities, units per second.")
       .def_property(
           "colors",
-          [](const Surface &s) { return view_of<glm::vec3, float>(s.colors(), s.num_points(), 3); },
+          [](const Surface &s) {
+            SurfaceClaim claim(s);
+            return view_of<glm::vec3, float>(s.colors(), s.num_points(), 3);
+          },
           [](Surface &s, const py::handle &a) {
+            SurfaceClaim claim(s);
             auto f = float_rows(a, "colors", s.num_points(), 3);
             for (py::ssize_t k = 0; k < f.size(); ++k)
               if (f.data()[k] < 0.0f || f.data()[k] > 1.0f)
@@ -184,8 +232,12 @@ loose parts are kept).)doc")
           "(N, 3) float32 RGB colors in [0, 1].")
       .def_property(
           "uvs",
-          [](const Surface &s) { return view_of<glm::vec2, float>(s.uvs(), s.num_points(), 2); },
+          [](const Surface &s) {
+            SurfaceClaim claim(s);
+            return view_of<glm::vec2, float>(s.uvs(), s.num_points(), 2);
+          },
           [](Surface &s, const py::handle &a) {
+            SurfaceClaim claim(s);
             copy_rows(s.uvs(), float_rows(a, "uvs", s.num_points(), 2));
           },
           "(N, 2) float32 texture coordinates.")
@@ -196,6 +248,7 @@ loose parts are kept).)doc")
       .def_property_readonly(
           "valences",
           [](const Surface &s) {
+            SurfaceClaim claim(s);
             py::array_t<int32_t> out(s.num_points());
             for (int32_t i = 0; i < s.num_points(); ++i)
               out.mutable_data()[i] = s.valence(i);
@@ -205,6 +258,7 @@ loose parts are kept).)doc")
       .def_property_readonly(
           "boundary",
           [](const Surface &s) {
+            SurfaceClaim claim(s);
             py::array_t<bool> out(s.num_points());
             for (int32_t i = 0; i < s.num_points(); ++i)
               out.mutable_data()[i] = s.is_boundary(i);
@@ -214,6 +268,7 @@ loose parts are kept).)doc")
       .def(
           "channel",
           [](Surface &s, const std::string &name) -> py::array {
+            SurfaceClaim claim(s);
             const auto &f = s.float_channels();
             if (auto it = f.find(name); it != f.end())
               return view_of<float, float>(it->second, s.num_points(), 1);
@@ -226,6 +281,7 @@ loose parts are kept).)doc")
       .def(
           "set_channel",
           [](Surface &s, const std::string &name, const py::handle &values) {
+            SurfaceClaim claim(s);
             py::array a = py::array::ensure(values);
             if (!a)
               throw InvalidType("channel values must be an array, got " +
@@ -253,10 +309,17 @@ loose parts are kept).)doc")
           "Sets a channel, creating it if missing: float dtypes make a float channel "
           "(interpolated by resampling), integer/bool dtypes an int32 channel (spawned and fused "
           "points take the larger value).")
-      .def("remove_channel", &Surface::remove_channel, py::arg("name"))
+      .def(
+          "remove_channel",
+          [](Surface &s, const std::string &name) {
+            SurfaceClaim claim(s);
+            s.remove_channel(name);
+          },
+          py::arg("name"))
       .def_property_readonly(
           "channels",
           [](const Surface &s) {
+            SurfaceClaim claim(s);
             py::dict d;
             for (const auto &[name, ch] : s.float_channels())
               d[py::str(name)] = "float32";
@@ -268,6 +331,7 @@ loose parts are kept).)doc")
       .def(
           "step",
           [](Surface &s, int n) {
+            SurfaceClaim claim(s);
             py::gil_scoped_release release;
             return s.step(n);
           },
@@ -275,13 +339,22 @@ loose parts are kept).)doc")
           "Advances n steps of dt (integrate with substeps, evolution control, resampling). "
           "Returns StepStats.")
       .def(
-          "check", [](const Surface &s) { return check(s); },
+          "check",
+          [](const Surface &s) {
+            SurfaceClaim claim(s);
+            return check(s);
+          },
           "Checks every invariant; raises InvariantError naming the first that fails, else "
           "returns a CheckReport.")
       .def(
-          "measure", [](const Surface &s) { return measure(s); },
+          "measure",
+          [](const Surface &s) {
+            SurfaceClaim claim(s);
+            return measure(s);
+          },
           "The CheckReport without raising.")
       .def("__repr__", [](const Surface &s) {
+        SurfaceClaim claim(s);
         return "<velogrow.Surface points=" + std::to_string(s.num_points()) +
                " edges=" + std::to_string(s.num_edges()) + " time=" + std::to_string(s.time()) +
                ">";

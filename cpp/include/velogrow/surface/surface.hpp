@@ -20,6 +20,7 @@
 
 #include "velogrow/core/array.hpp"
 #include "velogrow/core/params.hpp"
+#include "velogrow/core/use_lock.hpp"
 #include "velogrow/sim/step_stats.hpp"
 
 namespace velogrow {
@@ -165,6 +166,9 @@ public:
   /// finished (called by step(); defined in ops/active.cpp).
   void run_active_operators(float dt);
 
+  /// For callers that share the surface between threads (core/use_lock.hpp).
+  UseLock &use_lock() const { return use_lock_; }
+
 private:
   void resize_points(std::size_t n);
   void move_point(int32_t src, int32_t dst);
@@ -184,6 +188,7 @@ private:
 
   std::unique_ptr<StepWorkspace> work_;
   std::vector<std::shared_ptr<ActiveOperator>> active_;
+  mutable UseLock use_lock_;
   friend class StepWorkspace;
 };
 
