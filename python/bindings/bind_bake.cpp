@@ -69,19 +69,17 @@ MeshPtr to_mesh(const Surface &s, const std::string &method, const py::object &d
   o.normals = parse_bake_normals(normals);
   o.check_self_intersections = check_intersections;
   if (!decimate.is_none()) {
-    if (py::isinstance<py::bool_>(decimate))
+    if (is_bool(decimate))
       throw InvalidType("decimate must be None, an int (target faces) or a float (max error), "
                         "got bool");
-    if (py::isinstance<py::int_>(decimate)) {
-      const auto faces = decimate.cast<int64_t>();
-      if (faces <= 0)
-        throw InvalidInput("decimate target faces must be > 0, got " + std::to_string(faces));
-      o.target_faces = faces;
-    } else if (py::isinstance<py::float_>(decimate)) {
-      const auto err = decimate.cast<double>();
-      if (!(err > 0.0))
-        throw InvalidInput("decimate max error must be > 0, got " + std::to_string(err));
-      o.max_error = err;
+    if (const auto faces = integer_of(decimate, "decimate target faces")) {
+      if (*faces <= 0)
+        throw InvalidInput("decimate target faces must be > 0, got " + std::to_string(*faces));
+      o.target_faces = *faces;
+    } else if (const auto err = real_of(decimate)) {
+      if (!(*err > 0.0))
+        throw InvalidInput("decimate max error must be > 0, got " + std::to_string(*err));
+      o.max_error = *err;
     } else {
       throw InvalidType("decimate must be None, an int (target faces) or a float (max error), "
                         "got " +
@@ -160,8 +158,7 @@ or copies of the mesh and stay valid while any of them is alive.
       .def(
           "save",
           [](const BakedMesh &b, const py::handle &path) {
-            const std::string p =
-                py::module_::import("os").attr("fspath")(path).cast<std::string>();
+            const std::string p = path_of(path);
             py::gil_scoped_release release;
             save_mesh(b, p);
           },

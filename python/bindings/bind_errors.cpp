@@ -1,5 +1,7 @@
 #include <pybind11/pybind11.h>
 
+#include <cstring>
+
 #include "velogrow/core/errors.hpp"
 
 namespace py = pybind11;
@@ -22,9 +24,15 @@ py::object make_error(py::module_ &m, const char *name, py::handle base, py::han
 // differs where it is bundled (the Blender add-on: <addon>.velogrow._core).
 PYBIND11_CONSTINIT py::gil_safe_call_once_and_store<py::object> module_storage;
 
+// Messages may quote bytes of a damaged file: bytes that are not UTF-8 are
+// shown as \x escapes (PyErr_SetString would raise UnicodeDecodeError).
 void raise(const char *type_name, const char *what) {
   py::object t = module_storage.get_stored().attr(type_name);
-  PyErr_SetString(t.ptr(), what);
+  py::object msg = py::reinterpret_steal<py::object>(
+      PyUnicode_DecodeUTF8(what, static_cast<Py_ssize_t>(std::strlen(what)), "backslashreplace"));
+  if (!msg)
+    return; // the decoder's own error (out of memory) stands
+  PyErr_SetObject(t.ptr(), msg.ptr());
 }
 } // namespace
 

@@ -1,6 +1,7 @@
 #include <pybind11/pybind11.h>
 
 #include "claim.hpp"
+#include "common.hpp"
 
 #include "velogrow/io/binary_format.hpp"
 #include "velogrow/io/surface_file.hpp"
@@ -13,13 +14,10 @@ namespace velogrow::py_bind {
 
 void bind_io(py::module_ &m) {
   auto cls = py::reinterpret_borrow<py::object>(m.attr("Surface"));
-  auto fspath = [](const py::handle &p) {
-    return py::module_::import("os").attr("fspath")(p).cast<std::string>();
-  };
   cls.attr("save") = py::cpp_function(
-      [fspath](const Surface &s, const py::handle &path) {
+      [](const Surface &s, const py::handle &path) {
         SurfaceClaim claim(s);
-        const std::string p = fspath(path);
+        const std::string p = path_of(path);
         py::gil_scoped_release release;
         save_surface(s, p);
       },
@@ -27,8 +25,8 @@ void bind_io(py::module_ &m) {
       "Saves the surface state: binary by default, text for a .txt or .vgt suffix. Written to a "
       "temporary file and renamed, so a failed save keeps the previous file.");
   cls.attr("load") = py::staticmethod(py::cpp_function(
-      [fspath](const py::handle &path) {
-        const std::string p = fspath(path);
+      [](const py::handle &path) {
+        const std::string p = path_of(path);
         py::gil_scoped_release release;
         return load_surface(p);
       },

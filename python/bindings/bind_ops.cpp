@@ -35,15 +35,12 @@ glm::vec3 vec3_of(const py::handle &obj, const char *what) {
 }
 
 Center center_of(const py::handle &obj) {
-  if (py::isinstance<py::bool_>(obj))
+  if (is_bool(obj))
     throw InvalidType("center must be a point index or an (x, y, z) position, got a bool");
-  if (py::isinstance<py::int_>(obj) ||
-      (py::isinstance<py::array>(obj) && py::array::ensure(obj).ndim() == 0 &&
-       py::array::ensure(obj).dtype().kind() == 'i')) {
-    const auto v = obj.cast<int64_t>();
-    if (v < INT32_MIN || v > INT32_MAX)
-      throw InvalidInput("center index " + std::to_string(v) + " is out of range");
-    return static_cast<int32_t>(v);
+  if (const auto v = integer_of(obj, "center index")) {
+    if (*v < INT32_MIN || *v > INT32_MAX)
+      throw InvalidInput("center index " + std::to_string(*v) + " is out of range");
+    return static_cast<int32_t>(*v);
   }
   return vec3_of(obj, "center");
 }

@@ -2,8 +2,10 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <cmath>
 #include <cstring>
 #include <optional>
+#include <vector>
 
 #include "claim.hpp"
 #include "common.hpp"
@@ -190,17 +192,18 @@ loose parts are kept).)doc")
             SurfaceClaim claim(s);
             auto f = float_rows(a, "normals", s.num_points(), 3);
             const float *p = f.data();
+            // In double: the squared length of a float32 vector may overflow
+            // or underflow float.
+            std::vector<glm::vec3> unit(static_cast<std::size_t>(s.num_points()));
             for (int32_t i = 0; i < s.num_points(); ++i) {
-              glm::vec3 n(p[3 * i], p[3 * i + 1], p[3 * i + 2]);
-              const float l = std::sqrt(n.x * n.x + n.y * n.y + n.z * n.z);
-              if (!(l > 1e-12f))
+              const double x = p[3 * i], y = p[3 * i + 1], z = p[3 * i + 2];
+              const double l = std::sqrt(x * x + y * y + z * z);
+              if (!(l > 0.0))
                 throw InvalidInput("normals row " + std::to_string(i) + " has zero length");
+              unit[static_cast<std::size_t>(i)] = glm::vec3(x / l, y / l, z / l);
             }
-            copy_rows(s.normals(), f);
-            for (int32_t i = 0; i < s.num_points(); ++i) {
-              auto &n = s.normals()[i];
-              n /= std::sqrt(n.x * n.x + n.y * n.y + n.z * n.z);
-            }
+            if (!unit.empty())
+              std::memcpy(s.normals().data(), unit.data(), unit.size() * sizeof(glm::vec3));
           },
           "(N, 3) float32 unit normals (assigned normals are normalized).")
       .def_property(
@@ -332,12 +335,25 @@ loose parts are kept).)doc")
           "step",
           [](Surface &s, int n) {
             SurfaceClaim claim(s);
-            py::gil_scoped_release release;
-            return s.step(n);
+            if (n < 0)
+              throw InvalidInput("step(n): n must be >= 0, got " + std::to_string(n));
+            // One step at a time, so Ctrl-C stops a long call between steps
+            // (the steps taken are kept).
+            StepStats total;
+            for (int k = 0; k < n; ++k) {
+              {
+                py::gil_scoped_release release;
+                total += s.step(1);
+              }
+              if (PyErr_CheckSignals() != 0)
+                throw py::error_already_set();
+            }
+            return total;
           },
           py::arg("n") = 1,
           "Advances n steps of dt (integrate with substeps, evolution control, resampling). "
-          "Returns StepStats.")
+          "Returns StepStats. Ctrl-C (KeyboardInterrupt) stops between steps, keeping those "
+          "taken.")
       .def(
           "check",
           [](const Surface &s) {

@@ -3,6 +3,7 @@
 // core buffers, and validated copies of incoming numpy arrays.
 #include <cmath>
 #include <cstring>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -28,6 +29,72 @@ inline std::string shape_of(const py::array &a) {
 
 inline std::string dtype_of(const py::array &a) {
   return py::str(a.dtype()).cast<std::string>();
+}
+
+/// A file path from a str, bytes or os.PathLike, as the bytes the OS gets
+/// (os.fsencode). Throws InvalidInput for an embedded NUL, where the OS
+/// would cut the name short (and write to another file).
+inline std::string path_of(const py::handle &path) {
+  const std::string p = py::module_::import("os").attr("fsencode")(path).cast<py::bytes>();
+  if (p.find('\0') != std::string::npos)
+    throw InvalidInput("the path " + py::repr(path).cast<std::string>() +
+                       " contains a NUL character");
+  return p;
+}
+
+/// Whether obj is a bool: Python's or NumPy's (a 0-d bool array too).
+inline bool is_bool(const py::handle &obj) {
+  if (py::isinstance<py::bool_>(obj))
+    return true;
+  if (py::isinstance<py::int_>(obj) || py::isinstance<py::float_>(obj))
+    return false;
+  py::array a = py::array::ensure(obj);
+  return a && a.ndim() == 0 && a.dtype().kind() == 'b';
+}
+
+/// obj as an integer when it is one -- a Python int, a NumPy integer
+/// scalar or a 0-d integer array, not a bool -- else nullopt. Throws
+/// InvalidInput naming `what` for a value outside int64.
+inline std::optional<int64_t> integer_of(const py::handle &obj, const char *what) {
+  if (is_bool(obj) || py::isinstance<py::float_>(obj))
+    return std::nullopt;
+  py::object value;
+  if (py::isinstance<py::int_>(obj)) {
+    value = py::reinterpret_borrow<py::object>(obj);
+  } else {
+    py::array a = py::array::ensure(obj);
+    if (!a) {
+      PyErr_Clear();
+      return std::nullopt;
+    }
+    if (a.ndim() != 0 || (a.dtype().kind() != 'i' && a.dtype().kind() != 'u'))
+      return std::nullopt;
+    value = a.attr("item")();
+  }
+  int overflow = 0;
+  const long long v = PyLong_AsLongLongAndOverflow(value.ptr(), &overflow);
+  if (overflow)
+    throw InvalidInput(std::string(what) + " " + py::str(value).cast<std::string>() +
+                       " is out of range");
+  return static_cast<int64_t>(v);
+}
+
+/// As integer_of, for a real number (a Python or NumPy float or integer, or
+/// a 0-d real array).
+inline std::optional<double> real_of(const py::handle &obj) {
+  if (is_bool(obj))
+    return std::nullopt;
+  if (py::isinstance<py::float_>(obj) || py::isinstance<py::int_>(obj))
+    return obj.cast<double>();
+  py::array a = py::array::ensure(obj);
+  if (!a) {
+    PyErr_Clear();
+    return std::nullopt;
+  }
+  const char kind = a.dtype().kind();
+  if (a.ndim() != 0 || (kind != 'f' && kind != 'i' && kind != 'u'))
+    return std::nullopt;
+  return a.attr("item")().cast<double>();
 }
 
 /// A read-only numpy view of `n` rows of `cols` scalars, sharing the core

@@ -168,3 +168,16 @@ def test_save_errors(tmp_path):
         m.save(tmp_path / "missing" / "mesh.obj")
     with pytest.raises(OSError):
         m.save(tmp_path / "missing" / "mesh.ply")
+
+
+def test_decimate_accepts_numpy_numbers():
+    # np.int64 (e.g. from len(...) // 4 on an array shape) was a TypeError.
+    s = vg.Surface.sphere(4.0)
+    for n in (np.int64(100), np.int32(100), np.array(100)):
+        assert len(s.to_mesh(decimate=n).faces) == len(s.to_mesh(decimate=100).faces) == 100
+    np.testing.assert_array_equal(s.to_mesh(decimate=np.float32(0.25)).faces,
+                                  s.to_mesh(decimate=float(np.float32(0.25))).faces)
+    with pytest.raises(vg.InvalidInputError, match="out of range"):
+        s.to_mesh(decimate=2 ** 63)
+    with pytest.raises(TypeError, match="bool"):
+        s.to_mesh(decimate=np.True_)

@@ -491,3 +491,67 @@ def test_old_files_without_operators_load(tmp_path):
     old = vg.Surface.load(tmp_path / "v1.vgt")
     assert vg.ops.active(old) == []
     assert old.to_bytes() == s.to_bytes()
+
+
+def test_bytes_that_are_not_utf8_in_a_damaged_file_are_shown_escaped(tmp_path):
+    # The message quotes the bad token; its 0xff byte used to turn the error
+    # into a UnicodeDecodeError (not a VelogrowError).
+    s = vg.Surface.sphere(1.0)
+    s.save(tmp_path / "s.vgt")
+    text = (tmp_path / "s.vgt").read_bytes()
+    assert b"r_min = 0.5" in text
+    (tmp_path / "bad.vgt").write_bytes(text.replace(b"r_min = 0.5", b"r_min = 0.5\xff", 1))
+    with pytest.raises(vg.FileFormatError, match=r"0\.5\\xff"):
+        vg.Surface.load(tmp_path / "bad.vgt")
+
+
+@pytest.mark.parametrize("suffix", [".vgt", ".vgs"])
+def test_a_channel_name_that_is_not_utf8_is_a_format_error(tmp_path, suffix):
+    # Python could not show such a name (s.channels raised UnicodeDecodeError).
+    s = vg.Surface.sphere(1.0)
+    s.set_channel("ab", np.zeros(s.num_points, np.float32))
+    data = s.to_bytes() if suffix == ".vgs" else None
+    if suffix == ".vgt":
+        s.save(tmp_path / "s.vgt")
+        text = (tmp_path / "s.vgt").read_bytes()
+        assert text.count(b" ab ") == 1
+        data = text.replace(b" ab ", b" %FF%FE ")
+    else:
+        # the binary name is stored as its length and bytes, under a checksum
+        # that from_bytes checks: rewrite the name, then the checksum
+        at = data.index(b"ab")
+        data = data[:at] + b"\xff\xfe" + data[at + 2:]
+        data = _with_fixed_checksum(data)
+    (tmp_path / ("bad" + suffix)).write_bytes(data)
+    with pytest.raises(vg.FileFormatError, match="not UTF-8"):
+        vg.Surface.load(tmp_path / ("bad" + suffix))
+
+
+def _with_fixed_checksum(data):
+    """data with its trailing FNV-1a 64 checksum (binary_format.hpp) recomputed."""
+    h = 0xCBF29CE484222325
+    for b in data[:-8]:
+        h = ((h ^ b) * 0x100000001B3) & 0xFFFFFFFFFFFFFFFF
+    return data[:-8] + h.to_bytes(8, "little")
+
+
+@pytest.mark.parametrize("what", ["save", "load", "mesh"])
+def test_a_path_with_a_nul_character_is_refused_and_writes_nothing(tmp_path, what):
+    # The OS would cut the name at the NUL and write to "victim" instead.
+    victim = tmp_path / "victim"
+    victim.write_text("important")
+    s = vg.Surface.sphere(1.0)
+    with pytest.raises(vg.InvalidInputError, match="NUL"):
+        if what == "save":
+            s.save(str(victim) + "\0.vgt")
+        elif what == "load":
+            vg.Surface.load(str(victim) + "\0.vgt")
+        else:
+            s.to_mesh().save(str(victim) + "\0.obj")
+    assert victim.read_text() == "important"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["victim"]
+
+
+def test_loading_a_device_is_refused_rather_than_read_forever():
+    with pytest.raises(vg.FileIOError, match="not a regular file"):
+        vg.Surface.load("/dev/zero")

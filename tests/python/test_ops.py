@@ -237,3 +237,45 @@ def test_paint_channel_refuses_out_of_range_results_and_keeps_ints_exact():
     # Through float32 this was 2^24: ints are blended exactly.
     vg.ops.paint_channel(s, "k", 1.0, blend="add")
     assert np.all(s.channel("k") == 2**24 + 2)
+
+
+@pytest.mark.parametrize("index", [np.int64(5), np.int32(5), np.uint32(5), np.array(5),
+                                   np.array(5, np.uint16)])
+def test_numpy_integers_are_point_indices(index):
+    # np.argmax(...) and friends give NumPy integers: they were refused with
+    # "center must have shape (3,), got ()".
+    a, b = vg.Surface.sphere(4.0), vg.Surface.sphere(4.0)
+    vg.ops.gaussian(a, center=5, scale=0.5)
+    vg.ops.gaussian(b, center=index, scale=0.5)
+    np.testing.assert_array_equal(a.velocities, b.velocities)
+    assert np.abs(b.velocities).max() > 0
+    for bad in (np.True_, True):
+        with pytest.raises(TypeError, match="bool"):
+            vg.ops.gaussian(b, center=bad)
+    with pytest.raises(vg.InvalidInputError, match="out of range"):
+        vg.ops.gaussian(b, center=np.int64(2 ** 40))
+
+
+@pytest.mark.parametrize("attach", [
+    lambda s: vg.ops.twist(s, angular_speed=1e30),
+    lambda s: vg.ops.gravity(s, strength=1e38),
+])
+def test_a_step_whose_active_operator_overflows_changes_nothing(attach, tmp_path):
+    # The operator's velocities overflow to inf: step() refuses, and leaves
+    # velocities, channels and operators as they were (they were left NaN,
+    # so save, to_mesh and every later step failed).
+    s = vg.Surface.sphere(3.0)
+    vg.ops.inflate(s, 0.5)
+    s.step(2)
+    attach(s)
+    before = s.to_bytes()
+    # twist: inf ("active operator 'twist1' ... non-finite"); gravity: finite
+    # but far too fast (refused by the substep limit, after the operator ran)
+    with pytest.raises(vg.InvalidInputError, match="active operator .* non-finite|substeps"):
+        s.step(1)
+    assert s.to_bytes() == before
+    s.save(tmp_path / "kept.vgs")
+    vg.ops.detach(s)
+    s.step(1)
+    s.check()
+    assert s.steps_done == 3

@@ -209,3 +209,29 @@ def test_read_only_properties_cannot_be_set(s):
     for name in ("edges", "triangles", "valences", "boundary", "num_points", "time", "channels"):
         with pytest.raises(AttributeError):
             setattr(s, name, np.zeros(3))
+
+
+def test_normals_far_from_unit_length_are_normalized_in_double(s):
+    # The float32 square of 1e20 overflows and that of 1e-20 underflows:
+    # the setter stored a zero normal for the first and refused the second.
+    n = np.array(s.normals, dtype=np.float32)
+    n[0] = [1e20, 0.0, 0.0]
+    n[1] = [1e-20, 1e-20, 0.0]
+    n[2] = [3e38, -3e38, 3e38]
+    s.normals = n
+    np.testing.assert_allclose(s.normals[0], [1, 0, 0], atol=1e-7)
+    np.testing.assert_allclose(s.normals[1], [2 ** -0.5, 2 ** -0.5, 0], atol=1e-7)
+    np.testing.assert_allclose(s.normals[2], np.array([1, -1, 1]) / 3 ** 0.5, atol=1e-7)
+    np.testing.assert_allclose(np.linalg.norm(s.normals, axis=1), 1.0, atol=1e-6)
+    s.check()
+
+
+def test_a_channel_name_too_long_to_save_is_refused_when_set(s):
+    # It was accepted, and then save(), to_bytes() and pickling all failed.
+    with pytest.raises(vg.InvalidInputError, match="longer than 4096"):
+        s.set_channel("x" * 4097, np.zeros(s.num_points, np.float32))
+    with pytest.raises(vg.InvalidInputError, match="longer than 4096"):
+        s.set_channel("x" * 4097, np.zeros(s.num_points, np.int32))
+    assert s.channels == {}
+    s.set_channel("x" * 4096, np.zeros(s.num_points, np.float32))
+    assert vg.Surface.from_bytes(s.to_bytes()).channels == s.channels

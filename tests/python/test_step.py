@@ -1,5 +1,9 @@
 """Stepping: determinism, statistics, time, evolution control, robustness."""
 
+import subprocess
+import sys
+import textwrap
+
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
@@ -349,3 +353,37 @@ def test_thin_thorn_necks_are_capped_and_keep_invariants():
     assert a.num_points - len(a.edges) + len(a.triangles) == 2
     assert np.array_equal(bits(a.positions), bits(b.positions))
     assert np.array_equal(a.edges, b.edges)
+
+
+def test_a_finite_velocity_too_fast_to_square_in_float_is_not_called_non_finite():
+    # |v| above ~1.8e19: its float32 square overflows, and step() said "a
+    # non-finite velocity" of velocities that were finite.
+    s = vg.Surface.sphere(3.0)
+    s.velocities = s.normals * 1e30
+    with pytest.raises(vg.InvalidInputError, match=r"moves 1e\+29 per step, which needs 3\.333e\+29 "
+                                                  r"substeps \(limit 4096\)"):
+        s.step(1)
+    assert s.steps_done == 0
+
+
+def test_ctrl_c_stops_a_long_step_call_between_steps_and_keeps_them():
+    code = textwrap.dedent("""
+        import os, signal, threading, time
+        import velogrow as vg
+        s = vg.Surface.sphere(3.0)
+        vg.ops.inflate(s, 0.2)
+        threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
+        t0 = time.perf_counter()
+        try:
+            s.step(10 ** 9)
+        except KeyboardInterrupt:
+            print("interrupted", s.steps_done, round(time.perf_counter() - t0, 1))
+        s.check()
+    """)
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          timeout=60)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    word, steps, seconds = proc.stdout.split()
+    assert word == "interrupted"
+    assert int(steps) > 0  # the steps taken before Ctrl-C are kept
+    assert float(seconds) < 30

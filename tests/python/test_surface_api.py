@@ -144,6 +144,25 @@ def test_params_keyword_only_and_fields():
     assert s.params.r_max == pytest.approx(0.7)
 
 
+@pytest.mark.parametrize("spacing", [1e-7, 2e9, 1e19])
+def test_spacings_float32_geometry_cannot_hold_are_refused(spacing):
+    # Normals came out zero at a spacing of 1e19 (a squared cross product
+    # overflows float32) and of length 0.997 at 1e-22.
+    with pytest.raises(vg.InvalidInputError, match="float32 geometry"):
+        vg.Params.for_spacing(spacing)
+    with pytest.raises(vg.InvalidInputError, match="float32 geometry"):
+        vg.Params(r_min=spacing / 2, r_max=spacing)
+
+
+@pytest.mark.parametrize("spacing", [2e-6, 1e9])
+def test_the_extreme_spacings_allowed_give_sound_surfaces(spacing):
+    s = vg.Surface.sphere(6 * spacing, params=vg.Params.for_spacing(spacing))
+    np.testing.assert_allclose(np.linalg.norm(s.normals, axis=1), 1.0, atol=1e-6)
+    vg.ops.inflate(s, 2 * spacing)
+    s.step(3)
+    s.check()
+
+
 # --- zero-copy views ----------------------------------------------------------------
 
 

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "velogrow/core/errors.hpp"
+#include "velogrow/core/utf8.hpp"
 #include "velogrow/io/surface_state.hpp"
 #include "velogrow/ops/active.hpp"
 
@@ -411,6 +412,8 @@ Surface deserialize_binary(std::string_view bytes, std::string_view source) {
   }
   for (const ChannelSection &ch : L.channels) {
     const std::string name(ch.name);
+    if (!is_utf8(name))
+      sc.fail("a channel name is not UTF-8 text");
     if (s.float_channels().count(name) || s.int_channels().count(name))
       sc.fail("duplicate channel name '" + name + "'");
     if (ch.type == kFloatChannel) {

@@ -48,6 +48,10 @@ std::string read_file(const std::string &path) {
   FileCloser file{std::fopen(path.c_str(), "rb")};
   if (!file.f)
     throw IoError("cannot open surface file '" + path + "': " + reason(errno));
+  // A device or pipe may never end (/dev/zero would fill memory).
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw IoError("cannot read surface file '" + path + "': not a regular file");
   std::string data;
   char buf[1 << 16];
   for (;;) {

@@ -11,6 +11,7 @@
 #include <glm/vec3.hpp>
 
 #include "velogrow/core/errors.hpp"
+#include "velogrow/core/utf8.hpp"
 #include "velogrow/ops/active.hpp"
 #include "velogrow/surface/check.hpp"
 
@@ -58,6 +59,8 @@ std::string check_name(const std::string &name, const char *kind) {
   if (name.size() > kMaxChannelNameLength)
     return std::string(kind) + " channel name of " + std::to_string(name.size()) +
            " bytes is longer than " + std::to_string(kMaxChannelNameLength);
+  if (!is_utf8(name))
+    return std::string("a ") + kind + " channel name is not UTF-8 text";
   return {};
 }
 
@@ -184,6 +187,8 @@ std::string find_active_defect(const Surface &s) {
     if (name.size() > kMaxChannelNameLength)
       return which + " has a name of " + std::to_string(name.size()) + " bytes, longer than " +
              std::to_string(kMaxChannelNameLength);
+    if (!is_utf8(kind) || !is_utf8(name))
+      return which + " has a kind or name that is not UTF-8 text";
     const std::vector<double> state = op.state();
     if (state.size() > kMaxActiveStateSize)
       return which + " has " + std::to_string(state.size()) + " state values, more than " +

@@ -7,6 +7,7 @@
 #include <type_traits>
 
 #include "velogrow/core/errors.hpp"
+#include "velogrow/core/utf8.hpp"
 #include "velogrow/io/surface_state.hpp"
 #include "velogrow/ops/active.hpp"
 
@@ -499,6 +500,8 @@ Surface deserialize_text(std::string_view text, std::string_view source) {
     if (name.size() > kMaxChannelNameLength)
       ps.fail("channel name of " + std::to_string(name.size()) + " bytes is longer than " +
               std::to_string(kMaxChannelNameLength));
+    if (!is_utf8(name))
+      ps.fail("channel name '" + std::string(raw) + "' is not UTF-8 text");
     if (s.float_channels().count(name) || s.int_channels().count(name))
       ps.fail("duplicate channel name '" + name + "'");
     const std::string cname = "channel '" + name + "'";

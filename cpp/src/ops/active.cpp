@@ -182,6 +182,16 @@ void Surface::run_active_operators(float dt) {
       continue;
     }
     op->advance(*this, dt);
+    // Name the operator whose velocities overflowed (a strength of 1e30,
+    // say); step() then puts the surface back as it was.
+    for (int32_t i = 0; i < num_points(); ++i) {
+      const glm::vec3 v = vel_[static_cast<std::size_t>(i)];
+      if (!std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z))
+        throw InvalidInput("active operator '" + op->name() + "' (" + op->kind() +
+                           ") made the velocity of point " + std::to_string(i) +
+                           " non-finite; the step was not taken and the surface is as it was. "
+                           "Lower its strength or detach it");
+    }
     ++k;
   }
 }

@@ -1,6 +1,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <span>
 #include <string>
 #include <vector>
@@ -8,6 +9,7 @@
 #include <glm/geometric.hpp>
 
 #include "velogrow/core/errors.hpp"
+#include "velogrow/ops/active.hpp"
 #include "velogrow/sim/parallel.hpp"
 #include "velogrow/sim/reorder.hpp"
 #include "velogrow/sim/resample.hpp"
@@ -48,6 +50,12 @@ constexpr float kCreaseMinOffset = 0.05f;
     prev = cur;
   }
   return false;
+}
+
+std::string short_number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", v);
+  return buf;
 }
 
 double ms_since(Clock::time_point t) {
@@ -118,6 +126,31 @@ void StepWorkspace::recompute_normals(Surface &s, Workers workers) {
 }
 
 StepStats StepWorkspace::advance(Surface &s) {
+  bool moving = false;
+  if (s.active_operators().empty())
+    return advance_unguarded(s, moving);
+  // The active operators change velocities, channels and their own clocks
+  // before the step's checks: keep those to put back if it is refused.
+  const Array<glm::vec3> velocities = s.velocities();
+  const auto float_channels = s.float_channels();
+  const auto int_channels = s.int_channels();
+  std::vector<std::shared_ptr<ActiveOperator>> ops;
+  for (const auto &op : s.active_operators())
+    ops.push_back(op->clone());
+  try {
+    return advance_unguarded(s, moving);
+  } catch (...) {
+    if (!moving) {
+      s.velocities() = velocities;
+      s.float_channels() = float_channels;
+      s.int_channels() = int_channels;
+      s.active_operators() = std::move(ops);
+    }
+    throw;
+  }
+}
+
+StepStats StepWorkspace::advance_unguarded(Surface &s, bool &moving) {
   s.run_active_operators(s.params().dt);
   const auto t0 = Clock::now();
   StepStats st;
@@ -129,22 +162,26 @@ StepStats StepWorkspace::advance(Surface &s) {
   const Workers workers{threads, threads > 1 ? pool_.get() : nullptr};
   const int32_t n0 = s.num_points();
 
-  float max_speed2 = 0.0f;
+  double max_speed2 = 0.0;
   {
     const auto &V = s.velocities();
     const auto &P = s.positions();
-    std::vector<float> fastest(static_cast<std::size_t>(workers), 0.0f);
+    std::vector<double> fastest(static_cast<std::size_t>(workers), 0.0);
     std::vector<float> farthest(static_cast<std::size_t>(workers), 0.0f);
     std::vector<int32_t> bad(static_cast<std::size_t>(workers), n0);
     parallel_for(n0, workers, [&](int64_t b, int64_t e, int w) {
-      float m2 = 0.0f, far = 0.0f;
+      double m2 = 0.0;
+      float far = 0.0f;
       for (auto i = static_cast<int32_t>(b); i < static_cast<int32_t>(e); ++i) {
-        const float v2 = glm::dot(V[i], V[i]);
-        if (!std::isfinite(v2)) {
+        const glm::vec3 v = V[i];
+        if (!std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z)) {
           bad[static_cast<std::size_t>(w)] = i;
           break;
         }
-        m2 = std::max(m2, v2);
+        // In double: above ~1.8e19 the square overflows float; such a
+        // speed is refused below as needing too many substeps.
+        m2 = std::max(m2, static_cast<double>(v.x) * v.x + static_cast<double>(v.y) * v.y +
+                              static_cast<double>(v.z) * v.z);
         far = std::max({far, std::abs(P[i].x), std::abs(P[i].y), std::abs(P[i].z)});
       }
       fastest[static_cast<std::size_t>(w)] = m2;
@@ -154,20 +191,20 @@ StepStats StepWorkspace::advance(Surface &s) {
     if (first_bad < n0)
       throw InvalidInput("point " + std::to_string(first_bad) +
                          " has a non-finite velocity; set finite velocities before step()");
-    for (float m2 : fastest)
+    for (double m2 : fastest)
       max_speed2 = std::max(max_speed2, m2);
     // Before anything moves: a surface too far out for float32 positions
     // (precision.hpp) is refused, not resampled without bound.
     require_float_precision(*std::max_element(farthest.begin(), farthest.end()), prm.r_min,
                             "the surface");
   }
-  const double max_speed = std::sqrt(static_cast<double>(max_speed2));
+  const double max_speed = std::sqrt(max_speed2);
   st.max_speed = max_speed;
   const double max_move = prm.substep_fraction * prm.r_min;
   const double need = std::ceil(max_speed * prm.dt / max_move);
   if (need > kMaxSubsteps)
-    throw InvalidInput("the fastest point moves " + std::to_string(max_speed * prm.dt) +
-                       " per step, which needs " + std::to_string(need) + " substeps (limit " +
+    throw InvalidInput("the fastest point moves " + short_number(max_speed * prm.dt) +
+                       " per step, which needs " + short_number(need) + " substeps (limit " +
                        std::to_string(kMaxSubsteps) + "); lower the velocities or dt");
   const int nsub = std::max(1, static_cast<int>(need));
   const float h = prm.dt / static_cast<float>(nsub);
@@ -260,6 +297,7 @@ StepStats StepWorkspace::advance(Surface &s) {
     });
     if (first)
       check_growth_fits(s, long_edges_);
+    moving = true;
     float max_move_sub = 0.0f;
     for (float m2 : worker_max_)
       max_move_sub = std::max(max_move_sub, std::sqrt(m2));

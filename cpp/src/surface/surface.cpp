@@ -8,6 +8,7 @@
 #include <glm/geometric.hpp>
 
 #include "velogrow/core/errors.hpp"
+#include "velogrow/core/utf8.hpp"
 #include "velogrow/ops/active.hpp"
 #include "velogrow/sim/parallel.hpp"
 #include "velogrow/sim/step_workspace.hpp"
@@ -31,6 +32,14 @@ void Params::validate() const {
     bad("r_min", r_min, "it must be a positive finite length");
   if (!(r_max > 0.0f) || !std::isfinite(r_max))
     bad("r_max", r_max, "it must be a positive finite length");
+  // Geometry squares lengths twice (a triangle's normal from the cross of
+  // two edges, its length from their dot): outside these bounds float32
+  // overflows or loses precision in the 4th power of an edge (normals came
+  // out zero at r_max = 1e19 and of length 0.997 at 1e-22).
+  if (r_min < kMinLength)
+    bad("r_min", r_min, "it must be at least 1e-6 (float32 geometry); scale the scene up");
+  if (r_max > kMaxLength)
+    bad("r_max", r_max, "it must be at most 1e9 (float32 geometry); scale the scene down");
   // A split halves an edge just over r_max, so below r_max = 2 r_min its
   // halves are under r_min at once: growth at r_min / r_max = 0.6 failed
   // check() in 93 of 100 steps of an inflating sphere (5.3% short edges
@@ -130,9 +139,22 @@ int64_t Surface::num_edges() const {
   return twice / 2;
 }
 
-Array<float> &Surface::float_channel(const std::string &name) {
+namespace {
+// Names that every file format can store and Python can show.
+void check_channel_name(const std::string &name) {
   if (name.empty())
     throw InvalidInput("a channel name must not be empty");
+  if (name.size() > kMaxChannelNameLength)
+    throw InvalidInput("a channel name of " + std::to_string(name.size()) +
+                       " bytes is longer than " + std::to_string(kMaxChannelNameLength));
+  if (!is_utf8(name))
+    throw InvalidInput("a channel name must be UTF-8 text");
+}
+} // namespace
+
+Array<float> &Surface::float_channel(const std::string &name) {
+  if (!fch_.count(name))
+    check_channel_name(name);
   if (ich_.count(name))
     throw InvalidInput("channel '" + name +
                        "' already exists as an integer channel; remove it first or use int32 data");
@@ -143,8 +165,8 @@ Array<float> &Surface::float_channel(const std::string &name) {
 }
 
 Array<int32_t> &Surface::int_channel(const std::string &name) {
-  if (name.empty())
-    throw InvalidInput("a channel name must not be empty");
+  if (!ich_.count(name))
+    check_channel_name(name);
   if (fch_.count(name))
     throw InvalidInput("channel '" + name +
                        "' already exists as a float channel; remove it first or use float32 data");

@@ -30,6 +30,9 @@ struct Params {
   /// the last sort exceed this fraction of the surface (0 disables).
   float reorder_fraction = 0.1f;
 
+  /// The range of r_min and r_max float32 geometry holds.
+  static constexpr float kMinLength = 1e-6f, kMaxLength = 1e9f;
+
   float effective_cell_size() const { return cell_size > 0.0f ? cell_size : r_max; }
   /// Throws InvalidInput naming the bad field.
   void validate() const;

@@ -12,9 +12,6 @@
 
 namespace velogrow {
 
-/// Longest channel name the file formats store, in bytes.
-inline constexpr std::size_t kMaxChannelNameLength = 4096;
-
 /// Describes the first defect of s's state, or returns "" when it is sound.
 /// Checks: valid Params; finite time; steps_done, initial_components and
 /// appended_since_reorder >= 0; attribute arrays of num_points() entries; no
@@ -25,13 +22,13 @@ inline constexpr std::size_t kMaxChannelNameLength = 4096;
 /// edges (j in ring(i) iff i in ring(j)); every triangle (i, ring[k],
 /// ring[k+1]) found in the same rotational order in the rings of its other two
 /// vertices (which also makes the boundary flags consistent); channels with
-/// non-empty, unique names of at most kMaxChannelNameLength bytes, one finite
+/// non-empty, unique UTF-8 names of at most kMaxChannelNameLength bytes (surface.hpp), one finite
 /// value per point; then find_active_defect. Valences are checked before any
 /// ring is read.
 std::string find_state_defect(const Surface &s);
 
 /// The part of find_state_defect about the active operators: each has a
-/// kind of 1 .. kMaxActiveKindLength bytes, a name of at most
+/// kind of 1 .. kMaxActiveKindLength bytes, a UTF-8 name of at most
 /// kMaxChannelNameLength bytes unique among them, at most
 /// kMaxActiveStateSize state values, a record make_active_operator accepts
 /// (so a saved operator can be rebuilt), and channels of the right type

@@ -27,10 +27,16 @@ inline constexpr int64_t kMaxPoints = 50'000'000;
 class StepWorkspace {
 public:
   /// One step: substeps of (evolution-controlled move, resample, normals),
-  /// then time advance and, when due, a Morton re-sort.
+  /// then time advance and, when due, a Morton re-sort. All or nothing: a
+  /// step refused before anything moves (a non-finite or too fast velocity,
+  /// growth past kMaxPoints) leaves the surface as it was, including what
+  /// its active operators had done at the step's start.
   StepStats advance(Surface &s);
 
 private:
+  /// advance without the put-back; sets `moving` once the surface changes
+  /// beyond its velocities, channels and active operators.
+  StepStats advance_unguarded(Surface &s, bool &moving);
   void recompute_normals(Surface &s, Workers workers);
   std::unique_ptr<ThreadPool> pool_; // kept between steps (see thread_pool.hpp)
   SpatialHash grid_;

@@ -28,6 +28,9 @@ namespace velogrow {
 /// Largest number of neighbours a point may have (the invariant bound).
 inline constexpr int kMaxValence = 16;
 
+/// Longest channel name, in bytes (what the file formats store).
+inline constexpr std::size_t kMaxChannelNameLength = 4096;
+
 class StepWorkspace;
 class ActiveOperator; // velogrow/ops/active.hpp
 
@@ -80,7 +83,8 @@ public:
   const std::map<std::string, Array<float>> &float_channels() const { return fch_; }
   const std::map<std::string, Array<int32_t>> &int_channels() const { return ich_; }
   /// Creates (zero-filled) or returns the channel. Throws InvalidInput if
-  /// the name is empty or used by a channel of the other type.
+  /// the name is used by a channel of the other type, or a new name is
+  /// empty, longer than kMaxChannelNameLength or not UTF-8.
   Array<float> &float_channel(const std::string &name);
   Array<int32_t> &int_channel(const std::string &name);
   void remove_channel(const std::string &name);
