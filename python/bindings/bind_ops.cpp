@@ -84,8 +84,13 @@ Falloff falloff_of(const std::string &shape, const py::object &origin, const py:
   f.shape = falloff_from_string(shape);
   if (!origin.is_none())
     f.origin = vec3_of(origin, "falloff origin");
-  if (!axis.is_none())
+  if (!axis.is_none()) {
     f.axis = vec3_of(axis, "falloff axis");
+    // Inside, a zero axis means a falloff around a point (axis=None here).
+    if (f.axis == glm::vec3(0.0f))
+      throw InvalidInput("falloff axis must not be zero; pass axis=None for a falloff around "
+                         "the origin point");
+  }
   f.radius = radius;
   return f;
 }

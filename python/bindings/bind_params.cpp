@@ -8,6 +8,41 @@ namespace py = pybind11;
 
 namespace velogrow::py_bind {
 
+namespace {
+
+py::dict held_by_of(const StepStats &s) {
+  py::dict d;
+  d["fold"] = s.held_by[0];
+  d["reach"] = s.held_by[1];
+  d["linked"] = s.held_by[2];
+  d["linked_held"] = s.held_by[3];
+  return d;
+}
+
+py::dict as_dict(const StepStats &s) {
+  py::dict d;
+  d["steps"] = s.steps;
+  d["substeps"] = s.substeps;
+  d["spawned"] = s.spawned;
+  d["fused"] = s.fused;
+  d["flipped"] = s.flipped;
+  d["held"] = s.held;
+  d["held_by"] = held_by_of(s);
+  d["refused_fuses"] = s.refused_fuses;
+  d["deferred_splits"] = s.deferred_splits;
+  d["reorders"] = s.reorders;
+  d["max_speed"] = s.max_speed;
+  d["ms_move"] = s.ms_move;
+  d["ms_resample"] = s.ms_resample;
+  d["ms_relax"] = s.ms_relax;
+  d["ms_normals"] = s.ms_normals;
+  d["ms_reorder"] = s.ms_reorder;
+  d["ms_total"] = s.ms_total;
+  return d;
+}
+
+} // namespace
+
 void bind_params(py::module_ &m) {
   py::class_<Params>(m, "Params", "Density and evolution parameters of a surface.")
       .def(py::init([](float r_min, float r_max, float dt, float cell_size, float substep_fraction,
@@ -55,15 +90,7 @@ void bind_params(py::module_ &m) {
       .def_readonly("fused", &StepStats::fused)
       .def_readonly("flipped", &StepStats::flipped)
       .def_readonly("held", &StepStats::held)
-      .def_property_readonly("held_by",
-                             [](const StepStats &s) {
-                               py::dict d;
-                               d["fold"] = s.held_by[0];
-                               d["reach"] = s.held_by[1];
-                               d["linked"] = s.held_by[2];
-                               d["linked_held"] = s.held_by[3];
-                               return d;
-                             })
+      .def_property_readonly("held_by", &held_by_of)
       .def_readonly("refused_fuses", &StepStats::refused_fuses)
       .def_readonly("deferred_splits", &StepStats::deferred_splits)
       .def_readonly("reorders", &StepStats::reorders)
@@ -74,29 +101,12 @@ void bind_params(py::module_ &m) {
       .def_readonly("ms_normals", &StepStats::ms_normals)
       .def_readonly("ms_reorder", &StepStats::ms_reorder)
       .def_readonly("ms_total", &StepStats::ms_total)
-      .def("as_dict",
-           [](const StepStats &s) {
-             py::dict d;
-             d["steps"] = s.steps;
-             d["substeps"] = s.substeps;
-             d["spawned"] = s.spawned;
-             d["fused"] = s.fused;
-             d["flipped"] = s.flipped;
-             d["held"] = s.held;
-             d["refused_fuses"] = s.refused_fuses;
-             d["deferred_splits"] = s.deferred_splits;
-             d["reorders"] = s.reorders;
-             d["max_speed"] = s.max_speed;
-             d["ms_move"] = s.ms_move;
-             d["ms_resample"] = s.ms_resample;
-             d["ms_normals"] = s.ms_normals;
-             d["ms_reorder"] = s.ms_reorder;
-             d["ms_total"] = s.ms_total;
-             return d;
-           })
+      .def("as_dict", &as_dict)
       .def("__getitem__",
            [](const StepStats &s, const std::string &k) {
-             return py::cast(s).attr("as_dict")()[py::str(k)];
+             // An object, not the accessor: that would outlive the dict it reads.
+             const py::dict d = as_dict(s);
+             return py::object(d[py::str(k)]);
            })
       .def("__repr__", [](const StepStats &s) {
         return "StepStats(steps=" + std::to_string(s.steps) +

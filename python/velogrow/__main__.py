@@ -43,14 +43,35 @@ def _parse_sets(items) -> dict:
     return out
 
 
+_MAX_SEEDS = 1_000_000  # jobs one batch lists up front
+
+
 def _parse_seeds(text: str) -> list:
+    """'0-99' or '1,5,7-9' -> seeds (non-negative, at most _MAX_SEEDS)."""
+    def number(s: str) -> int:
+        s = s.strip()
+        if not s.isdigit():
+            raise SystemExit(f"--seeds: {s!r} in {text!r} is not a non-negative integer "
+                             "(use e.g. 0-99 or 1,5,7-9)")
+        return int(s)
+
     seeds = []
     for part in text.split(","):
-        if "-" in part:
+        if not part.strip():
+            continue
+        if "-" in part.strip()[1:]:
             a, b = part.split("-", 1)
-            seeds.extend(range(int(a), int(b) + 1))
-        elif part:
-            seeds.append(int(part))
+            lo, hi = number(a), number(b)
+            if hi < lo:
+                raise SystemExit(f"--seeds: range {part!r} ends before it starts")
+            if len(seeds) + hi - lo + 1 > _MAX_SEEDS:
+                raise SystemExit(f"--seeds: {text!r} lists more than {_MAX_SEEDS} seeds; run "
+                                 "several batches")
+            seeds.extend(range(lo, hi + 1))
+        else:
+            seeds.append(number(part))
+            if len(seeds) > _MAX_SEEDS:
+                raise SystemExit(f"--seeds: {text!r} lists more than {_MAX_SEEDS} seeds")
     if not seeds:
         raise SystemExit(f"--seeds: no seeds in {text!r}")
     return seeds
@@ -71,6 +92,7 @@ def _save(s, out: pathlib.Path) -> None:
 def _grow(name: str, seed: int, params: dict, out: pathlib.Path, bar: bool) -> float:
     from . import recipes
 
+    recipes.validate(name, **params)  # an unknown name or parameter before any progress bar
     progress = None
     pbar = None
     if bar:

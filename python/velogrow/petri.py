@@ -137,9 +137,11 @@ def _load(spec: Spec) -> dict:
     if isinstance(spec, (str, pathlib.Path)):
         path = pathlib.Path(spec)
         try:
-            text = path.read_text()
+            text = path.read_text(encoding="utf-8")
         except OSError as exc:
             raise _core.FileIOError(f"cannot read net file {path}: {exc}") from exc
+        except UnicodeDecodeError as exc:
+            raise _core.FileFormatError(f"{path}: not a valid net file: not UTF-8 text ({exc})") from exc
         try:
             d = tomllib.loads(text) if path.suffix.lower() == ".toml" else json.loads(text)
         except (json.JSONDecodeError, tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
@@ -231,6 +233,11 @@ class PetriNet:
             if kind == "timed" and "steps" not in t:
                 raise _bad(f"{where}: a timed transition needs 'steps'")
             kw = {}
+            stray = sorted(k for k in ("query", "compare", "threshold", "selection", "channel",
+                                       "axis") if k in t)
+            if kind != "conditional" and stray:
+                raise _bad(f"{where}: {', '.join(map(repr, stray))} only apply to a conditional "
+                           f"transition, not a {kind} one (it would be ignored)")
             if kind == "conditional":
                 q = t.get("query")
                 if not isinstance(q, str) or q not in _QUERIES:

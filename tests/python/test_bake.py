@@ -181,3 +181,12 @@ def test_decimate_accepts_numpy_numbers():
         s.to_mesh(decimate=2 ** 63)
     with pytest.raises(TypeError, match="bool"):
         s.to_mesh(decimate=np.True_)
+
+
+@pytest.mark.parametrize("suffix", [".obj", ".ply", ".off", ".stl"])
+def test_saving_a_mesh_prints_nothing(tmp_path, capfd, suffix):
+    # OpenMesh's writers logged "[OBJWriter] : write file" into Blender's console.
+    vg.Surface.sphere(2.0).to_mesh().save(tmp_path / ("m" + suffix))
+    out, err = capfd.readouterr()
+    assert (out, err) == ("", "")
+    assert (tmp_path / ("m" + suffix)).stat().st_size > 100

@@ -132,3 +132,24 @@ def test_demo_grows_a_gallery_model_and_bakes_it(tmp_path):
     assert "check() held after every step" in r.stdout and "baked:" in r.stdout
     assert out.stat().st_size > 1000
     assert vg.Surface.load(str(out.with_suffix(".vgs"))).check().ok
+
+
+def test_bad_numbers_and_seed_lists_get_a_message_not_a_traceback(tmp_path):
+    out = str(tmp_path / "x.vgs")
+    cases = [
+        (["grow", "asteroid", "--set", "regions=inf", "--out", out], "not a finite number"),
+        (["grow", "asteroid", "--set", "regions=nan", "--out", out], "not a finite number"),
+        (["batch", "banana", "--seeds", "0-99999999999", "--out-dir", str(tmp_path)],
+         "more than 1000000 seeds"),
+        (["batch", "banana", "--seeds", "-1", "--out-dir", str(tmp_path)],
+         "'-1' in '-1' is not a non-negative integer"),
+        (["batch", "banana", "--seeds", "5-2", "--out-dir", str(tmp_path)], "ends before"),
+    ]
+    for args, words in cases:
+        r = cli(*args)
+        assert r.returncode != 0, (args, r.stderr)
+        assert words in r.stderr and "Traceback" not in r.stderr, (args, r.stderr)
+    # An unknown recipe is refused before the progress bar starts.
+    r = cli("grow", "nope", "--out", out)
+    assert r.returncode == 2 and "nope" in r.stderr and "step" not in r.stderr, r.stderr
+    assert list(tmp_path.iterdir()) == []

@@ -279,3 +279,15 @@ def test_a_step_whose_active_operator_overflows_changes_nothing(attach, tmp_path
     s.step(1)
     s.check()
     assert s.steps_done == 3
+
+
+def test_settings_that_were_silently_wrong_are_refused():
+    s = vg.Surface.sphere(4.0)
+    # The borders overwrote the labels: the channel held only 0 and 1.
+    with pytest.raises(vg.InvalidInputError, match="two channels"):
+        vg.ops.voronoi_regions(s, channel="x", border_channel="x")
+    assert "x" not in s.channels
+    # A zero falloff axis was taken as "no axis".
+    with pytest.raises(vg.InvalidInputError, match="falloff axis must not be zero"):
+        vg.ops.pull(s, falloff="linear", origin=(0, 0, 0), axis=(0, 0, 0), radius=2.0)
+    vg.ops.pull(s, falloff="linear", origin=(0, 0, 0), axis=None, radius=2.0)

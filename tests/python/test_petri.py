@@ -90,6 +90,9 @@ def test_analyze_finds_unreachable_place_and_dead_transition():
      ["unknown query"]),
     (lambda d: d["transitions"][2].update(kind="conditional", query="mean_height", threshold=1,
                                           axis=5), ["'axis' must be three numbers"]),
+    # Silently ignored before: a query on a transition that is not conditional.
+    (lambda d: d["transitions"][2].update(query="mean_height", threshold=1),
+     ["'query'", "'threshold'", "only apply to a conditional"]),
 ])
 def test_validation_errors_name_the_problem(mutate, words):
     d = tower()
@@ -116,6 +119,10 @@ def test_loads_from_json_file(tmp_path):
         bad.write_text(text)
         with pytest.raises(vg.FileFormatError, match=words):
             PetriNet(bad)
+    # Not UTF-8 (a UnicodeDecodeError leaked).
+    bad.write_bytes(json.dumps(tower()).encode().replace(b'"S1"', b'"S\xff1"'))
+    with pytest.raises(vg.FileFormatError, match="not UTF-8"):
+        PetriNet(bad)
 
 
 def test_two_nets_run_on_one_surface():

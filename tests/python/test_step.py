@@ -387,3 +387,19 @@ def test_ctrl_c_stops_a_long_step_call_between_steps_and_keeps_them():
     assert word == "interrupted"
     assert int(steps) > 0  # the steps taken before Ctrl-C are kept
     assert float(seconds) < 30
+
+
+def test_step_stats_read_by_key_equal_the_attributes():
+    # st[key] returned an accessor into a dict already freed (garbage, or a
+    # crash); "held_by" and "ms_relax" were missing from as_dict().
+    s = vg.Surface.sphere(3.0)
+    vg.ops.inflate(s, 2.0)
+    st = s.step(3)
+    names = sorted(k for k in dir(st) if not k.startswith("_") and k != "as_dict")
+    assert sorted(st.as_dict()) == names
+    for _ in range(50):
+        for k in names:
+            assert st[k] == getattr(st, k), k
+    assert st["steps"] == 3 and st["held_by"] == st.held_by and "fold" in st["held_by"]
+    with pytest.raises(KeyError):
+        st["nope"]

@@ -1,5 +1,6 @@
 // MeshIO.hh comes before any mesh header, as OpenMesh's IO requires.
 #include <OpenMesh/Core/IO/MeshIO.hh>
+#include <OpenMesh/Core/System/omstream.hh>
 
 #include "velogrow/bake/mesh_export.hpp"
 
@@ -36,6 +37,9 @@ void save_mesh(const BakedMesh &baked, const std::string &path) {
                        "' (use .obj, .ply, .off or .stl)");
   }
   bool ok = false;
+  // OpenMesh's writers log "[OBJWriter] : write file" and the like to its
+  // log stream on every save (into Blender's console): ours says nothing.
+  omlog().disable();
   try {
     ok = IO::write_mesh(baked.mesh, path, opt);
   } catch (const std::exception &e) {

@@ -143,6 +143,9 @@ VoronoiResult voronoi_regions(const Surface &s, const VoronoiParams &p, const Ma
 
 VoronoiResult voronoi_regions(Surface &s, const VoronoiParams &p, const Mask &mask,
                               const std::string &channel, const std::string &border_channel) {
+  if (border_channel == channel)
+    throw InvalidInput("the region labels and their borders need two channels; both are '" +
+                       channel + "'");
   VoronoiResult r = voronoi_regions(static_cast<const Surface &>(s), p, mask);
   auto &ch = s.int_channel(channel);
   std::copy(r.labels.begin(), r.labels.end(), ch.begin());

@@ -120,6 +120,10 @@ def validate(name: str, **params) -> dict:
         p = r.params[k]
         if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)):
             raise _core.InvalidTypeError(f"parameter '{k}' of '{name}' must be a number, got {v!r}")
+        if not math.isfinite(v):  # int(inf) raised OverflowError, int(nan) ValueError
+            raise _core.InvalidInputError(
+                f"parameter '{k}' of '{name}' = {v} is not a finite number (range [{p.low}, "
+                f"{p.high}])")
         if p.integer and float(v) != int(v):
             raise _core.InvalidTypeError(f"parameter '{k}' of '{name}' must be an integer, got {v!r}")
         if not (p.low <= v <= p.high):
