@@ -432,3 +432,41 @@ def test_parts_touching_at_a_vertex_are_split_there():
     e = {tuple(x) for x in s.edges.tolist()}
     assert (min(i, j), max(i, j)) not in e  # ...that are not linked
     assert p[:, 0].max() == pytest.approx(8.0, abs=1e-4)
+
+
+def test_a_strip_too_thin_for_the_spacing_is_refused_with_a_spacing_that_fits():
+    # Two triangles, a strip one r_max wide: built, it kept 5 of its 39 edges
+    # short (check() allows 5%), so the constructor returned a surface that
+    # failed check().
+    v = np.array([[-2, -2, 0], [2, -1, 0], [-4, -1, 0], [5, -2, 0]], np.float32)
+    f = np.array([[0, 1, 2], [3, 2, 1]])
+    with pytest.raises(vg.InvalidInputError, match=r"too small .* use r_max <= 0\.8 ") as e:
+        vg.Surface.from_mesh(v, f)
+    assert "more than 5%" in str(e.value)
+    s = vg.Surface.from_mesh(v, f, params=vg.Params.for_spacing(0.8))
+    s.check()
+
+
+def test_random_small_meshes_build_sound_surfaces_or_are_refused():
+    # Every constructor's surface passes check(); a mesh that cannot hold one
+    # at this spacing is refused (it was 16 of 1932 such meshes before).
+    rng = np.random.default_rng(5)
+    built = refused = 0
+    for _ in range(600):
+        nv = int(rng.integers(5, 12))
+        v = rng.normal(size=(nv, 3)) * rng.choice([1.5, 3.0, 6.0])
+        if rng.random() < 0.3:
+            v = np.round(v)
+        if rng.random() < 0.2:
+            v[:, 2] = 0
+        faces = [list(rng.choice(nv, size=int(rng.choice([3, 3, 3, 4, 5])),
+                                 replace=bool(rng.random() < 0.2)))
+                 for _ in range(int(rng.integers(1, 12)))]
+        try:
+            s = vg.Surface.from_mesh(v, faces)
+        except vg.InvalidInputError:
+            refused += 1
+            continue
+        built += 1
+        s.check()
+    assert built > 100 and refused > 100

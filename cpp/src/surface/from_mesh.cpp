@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <numeric>
 #include <sstream>
@@ -947,6 +948,8 @@ Surface from_mesh(std::span<const glm::vec3> vertices, std::span<const int32_t> 
     const int32_t n = s.num_points();
     std::vector<int32_t> comp(static_cast<std::size_t>(n), -1), stack;
     int ncomp = 0;
+    double worst_share = 0.0;
+    std::function<void(const std::string &)> refuse_worst;
     for (int32_t seed = 0; seed < n; ++seed) {
       if (comp[static_cast<std::size_t>(seed)] >= 0)
         continue;
@@ -973,7 +976,8 @@ Surface from_mesh(std::span<const glm::vec3> vertices, std::span<const int32_t> 
           }
         }
       }
-      if (edges > 0 && (shortest < 0.5 * r_min || short_edges * 4 > edges)) {
+      const double short_share = edges > 0 ? static_cast<double>(short_edges) / edges : 0.0;
+      auto refuse = [&, ncomp, closed, sum, edges, short_edges, shortest](const std::string &why) {
         Part p;
         p.closed = closed;
         p.area = 0.0;
@@ -984,14 +988,30 @@ Surface from_mesh(std::span<const glm::vec3> vertices, std::span<const int32_t> 
             p.area +=
                 0.5 * glm::length(glm::cross(s.positions()[t[1]] - a, s.positions()[t[2]] - a));
           }
-        const double fit = std::min(fitting_edge(p), 0.95 * sum / static_cast<double>(edges));
+        // Where only check()'s share is exceeded, a finer spacing holds the
+        // part: 0.8 of this one held the strip above.
+        const double fit = std::min({fitting_edge(p), 0.95 * sum / static_cast<double>(edges),
+                                     why.empty() ? r_min : 0.8 * r_min});
         throw_too_small(static_cast<std::size_t>(ncomp), parts.size(), p, fit, params,
                         std::to_string(short_edges) + " of its " + std::to_string(edges) +
                             " edges stay shorter than r_min (shortest " + fmt(shortest) +
-                            ") because fusing them would change its topology");
+                            ") because fusing them would change its topology" + why);
+      };
+      if (edges > 0 && (shortest < 0.5 * r_min || short_edges * 4 > edges))
+        refuse("");
+      if (short_share > worst_share) {
+        worst_share = short_share;
+        refuse_worst = refuse;
       }
       ++ncomp;
     }
+    // The rule above looks at one part; check() allows fewer short edges
+    // over the whole surface. A surface it would refuse (a thin strip of two
+    // triangles kept 5 of its 39 edges short) is refused here, naming the
+    // part with the largest share of them.
+    s.set_initial_components(ncomp);
+    if (const CheckReport r = measure(s); !r.ok && r.short_edges > 0 && refuse_worst)
+      refuse_worst(" (" + r.problem + ")");
     if (ncomp != static_cast<int>(parts.size()))
       throw InvalidInput("remeshing changed the number of mesh parts from " +
                          std::to_string(parts.size()) + " to " + std::to_string(ncomp) +
