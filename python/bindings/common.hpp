@@ -176,6 +176,14 @@ inline py::array_t<int32_t, py::array::c_style> int_rows(const py::handle &obj, 
     throw InvalidInput(std::string(what) + " must have shape " +
                        (cols ? "(N, " + std::to_string(cols) + ")" : std::string("(N,)")) +
                        ", got " + shape_of(a));
+  if (kind == 'u') {
+    // Unsigned 64-bit values past INT64_MAX would wrap negative below.
+    auto u = py::array_t<uint64_t, py::array::c_style | py::array::forcecast>::ensure(a);
+    for (py::ssize_t k = 0; k < u.size(); ++k)
+      if (u.data()[k] > static_cast<uint64_t>(INT32_MAX))
+        throw InvalidInput(std::string(what) + " value " + std::to_string(u.data()[k]) +
+                           " does not fit in int32");
+  }
   auto wide = py::array_t<int64_t, py::array::c_style | py::array::forcecast>::ensure(a);
   py::array_t<int32_t, py::array::c_style> out(wide.request().shape);
   const int64_t *src = wide.data();

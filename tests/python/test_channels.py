@@ -81,6 +81,17 @@ def test_other_integer_dtypes_make_int_channels(s, dtype):
     np.testing.assert_array_equal(s.channel("k"), v.astype(np.int32))
 
 
+def test_uint64_past_int64_is_reported_as_itself(s):
+    # 2**63 wrapped to -9223372036854775808 in the message.
+    v = np.zeros(s.num_points, dtype=np.uint64)
+    v[3] = 2**63
+    with pytest.raises(vg.InvalidInputError, match=r"value 9223372036854775808 does not fit"):
+        s.set_channel("big", v)
+    assert "big" not in s.channels
+    s.set_channel("ok", np.full(s.num_points, 2**31 - 1, np.uint64))
+    assert s.channel("ok").max() == 2**31 - 1
+
+
 def test_int64_out_of_int32_range_rejected(s):
     v = np.zeros(s.num_points, dtype=np.int64)
     v[3] = 2**40
