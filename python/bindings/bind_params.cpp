@@ -1,5 +1,6 @@
 #include <pybind11/pybind11.h>
 
+#include "velogrow/core/errors.hpp"
 #include "velogrow/core/params.hpp"
 #include "velogrow/sim/step_stats.hpp"
 #include "velogrow/surface/check.hpp"
@@ -77,6 +78,30 @@ void bind_params(py::module_ &m) {
       .def_readwrite("threads", &Params::threads)
       .def_readwrite("reorder_fraction", &Params::reorder_fraction)
       .def("validate", &Params::validate)
+      .def(py::pickle(
+          [](const Params &p) {
+            return py::make_tuple(p.r_min, p.r_max, p.dt, p.cell_size, p.substep_fraction, p.relax,
+                                  p.face_normals, p.threads, p.reorder_fraction);
+          },
+          [](const py::tuple &t) {
+            if (t.size() != 9)
+              throw InvalidInput("a pickled Params has 9 fields, got " + std::to_string(t.size()));
+            Params p{t[0].cast<float>(), t[1].cast<float>(), t[2].cast<float>(),
+                     t[3].cast<float>(), t[4].cast<float>(), t[5].cast<float>(),
+                     t[6].cast<bool>(),  t[7].cast<int>(),   t[8].cast<float>()};
+            p.validate();
+            return p;
+          }))
+      .def("__copy__", [](const Params &p) { return p; })
+      .def(
+          "__deepcopy__", [](const Params &p, const py::dict &) { return p; }, py::arg("memo"))
+      .def("__eq__",
+           [](const Params &a, const Params &b) {
+             return a.r_min == b.r_min && a.r_max == b.r_max && a.dt == b.dt &&
+                    a.cell_size == b.cell_size && a.substep_fraction == b.substep_fraction &&
+                    a.relax == b.relax && a.face_normals == b.face_normals &&
+                    a.threads == b.threads && a.reorder_fraction == b.reorder_fraction;
+           })
       .def("__repr__", [](const Params &p) {
         return "Params(r_min=" + std::to_string(p.r_min) + ", r_max=" + std::to_string(p.r_max) +
                ", dt=" + std::to_string(p.dt) + ", cell_size=" + std::to_string(p.cell_size) +

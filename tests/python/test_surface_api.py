@@ -324,3 +324,22 @@ def test_check_tolerates_and_reports_a_short_edge_on_a_waist():
     assert rep.waist_edges == 1
     assert rep.min_edge == pytest.approx(0.2, abs=1e-4)
     assert "on a waist 1" in repr(rep)
+
+
+def test_params_pickle_copy_and_compare():
+    import copy
+    import pickle
+
+    p = vg.Params(r_min=0.3, r_max=0.7, dt=0.05, cell_size=0.9, substep_fraction=0.5, relax=0.1,
+                  face_normals=False, threads=1, reorder_fraction=0.2)
+    for q in (pickle.loads(pickle.dumps(p)), copy.copy(p), copy.deepcopy(p)):
+        assert q == p and q is not p
+        assert (q.cell_size, q.substep_fraction, q.relax, q.face_normals, q.reorder_fraction) == (
+            pytest.approx(0.9), pytest.approx(0.5), pytest.approx(0.1), False, pytest.approx(0.2))
+    assert vg.Params() != p
+    q = copy.copy(p)
+    q.relax = 0.2
+    assert q != p
+    for state in ((0.3,), (0.5, 0.6, 0.1, 0.0, 0.6, 0.2, True, 0, 0.1)):  # short; r_max < 2 r_min
+        with pytest.raises(vg.InvalidInputError):
+            vg.Params.__new__(vg.Params).__setstate__(state)
