@@ -233,10 +233,16 @@ class VELOGROW_OT_erase(_ShapeOperator, bpy.types.Operator):
     bl_label = "Erase Velocities"
 
     def apply(self, context, obj, s, mask):
-        native.vg.ops.erase(s, mask=mask)
+        # Detach first: detaching an active operator (gravity, twist) takes its
+        # contribution off the velocities, which would leave minus it behind
+        # on velocities already zeroed.
         if mask is None:
             for name in native.vg.ops.active(s):
                 native.vg.ops.detach(s, name)
+            sess = bridge.session_for(obj)
+            if isinstance(sess.program, BranchGrowth):  # the branch nets stop too
+                sess.program = sess.program.inner
+        native.vg.ops.erase(s, mask=mask)
         return "velocities erased"
 
 
