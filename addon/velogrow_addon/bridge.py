@@ -12,6 +12,7 @@ operator parameters look the same at any size.
 """
 
 import base64
+import math
 import uuid
 
 import bpy
@@ -445,6 +446,40 @@ def estimate_points(kind, size, spacing):
     return shape * (size / spacing) ** 2 / per_point
 
 
+#: Area per point, in spacings squared, of a surface made from a mesh
+#: (Surface.from_mesh): measured on Blender's plane, cube, monkey, torus,
+#: cylinder, UV and ico spheres at 20-160 spacings across, mostly 0.36-0.46,
+#: all within 0.30-0.54 (the remeshing halves long edges, so the count steps).
+MESH_AREA_PER_POINT = 0.40
+#: The most points a new seed may have: the default point budget of a growth
+#: object (a seed this large takes seconds to make; from a mesh, about a minute).
+MAX_SEED_POINTS = 2_000_000
+
+
+def mesh_area(v, f):
+    """Total area of the triangles (F, 3) over the vertices (V, 3)."""
+    v = np.asarray(v, dtype=np.float64)
+    a = v[f[:, 1]] - v[f[:, 0]]
+    b = v[f[:, 2]] - v[f[:, 0]]
+    return 0.5 * float(np.linalg.norm(np.cross(a, b), axis=1).sum())
+
+
+def estimate_mesh_points(area, spacing):
+    return area / (MESH_AREA_PER_POINT * spacing * spacing)
+
+
+def check_seed_points(estimate, spacing, what):
+    """Raises SessionError if a seed of about ``estimate`` points is too large."""
+    if estimate is None or estimate <= MAX_SEED_POINTS:
+        return
+    need = spacing * math.sqrt(estimate / MAX_SEED_POINTS)
+    digits = 2 - math.floor(math.log10(need))  # three significant digits, rounded up
+    need = math.ceil(need * 10 ** digits) / 10 ** digits
+    raise SessionError(f"a spacing of {spacing:g} on {what} makes about {estimate:,.0f} points, "
+                       f"more than a seed may have ({MAX_SEED_POINTS:,}); raise the spacing "
+                       f"to at least {need:g}")
+
+
 def seed_surface(kind, size, spacing, context=None, source=None):
     """(surface, matrix_world) of a new seed; size and spacing in world units."""
     vg = native.load()
@@ -457,14 +492,19 @@ def seed_surface(kind, size, spacing, context=None, source=None):
         v, f = mesh_arrays(context, source)
         if len(f) == 0:
             raise SessionError(f"'{source.name}' has no faces to grow from")
+        area = mesh_area(v, f)
+        if not (area > 0.0) or not math.isfinite(area):
+            raise SessionError(f"'{source.name}' has no area to grow from")
+        check_seed_points(estimate_mesh_points(area, spacing), spacing, f"'{source.name}'")
         centre = (v.min(axis=0) + v.max(axis=0)) / 2.0
         local = (v - centre) / spacing
         s = vg.Surface.from_mesh(local, f)
         return s, Matrix.Translation(Vector(centre.tolist())) @ Matrix.Scale(spacing, 4)
+    if not (size > 0.0) or not np.isfinite(size):
+        raise SessionError(f"the seed size must be positive, got {size}")
+    check_seed_points(estimate_points(kind, size, spacing), spacing,
+                      f"a {size:g} {kind.lower()}")
     n_across = size / spacing
-    if n_across > 2000:
-        raise SessionError(f"a spacing of {spacing:g} on a {size:g} seed needs about "
-                           f"{int(n_across ** 2):,} points; raise the spacing")
     if kind == 'SPHERE':
         s = vg.Surface.sphere(0.5 * n_across)
     elif kind == 'DISC':

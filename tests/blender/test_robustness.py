@@ -38,3 +38,46 @@ def test_nothing_moves_after_erase_velocities(clean_scene, addon, active):
     assert bpy.ops.velogrow.step(count=3) == {'FINISHED'}
     np.testing.assert_array_equal(positions(sess), before)
     assert not addon.native.vg.ops.active(sess.surface)
+
+
+# --- seeds too large ----------------------------------------------------------------------
+
+
+def test_a_too_fine_primitive_seed_is_refused_with_the_spacing_to_use(clean_scene, addon):
+    # 2 m plane at 1.8 mm: about 2.6 million points (the old guard let up to 2000 across).
+    with pytest.raises(RuntimeError, match=r"raise the spacing to at least ([0-9.e-]+)") as e:
+        bpy.ops.velogrow.new_growth(seed='PLANE', size=2.0, spacing=0.0018)
+    assert not bpy.data.objects
+    need = float(str(e.value).rsplit(" ", 1)[-1].strip())
+    br = addon.bridge
+    # The spacing it names is the smallest one accepted (to its three digits).
+    assert br.estimate_points('PLANE', 2.0, need) <= br.MAX_SEED_POINTS
+    assert br.estimate_points('PLANE', 2.0, need * 0.99) > br.MAX_SEED_POINTS
+    # The sphere's estimate is its area, not (size / spacing)^2: 2 m at 1 mm is ~27 M.
+    with pytest.raises(RuntimeError, match=r"about 2[67],[0-9]{3},[0-9]{3} points"):
+        bpy.ops.velogrow.new_growth(seed='SPHERE', size=2.0, spacing=0.001)
+    assert not bpy.data.objects
+
+
+def test_a_too_fine_seed_from_a_mesh_is_refused_before_it_is_built(clean_scene, addon):
+    import time
+    bpy.ops.mesh.primitive_ico_sphere_add(subdivisions=3)
+    ico = bpy.context.active_object
+    t0 = time.perf_counter()
+    with pytest.raises(RuntimeError, match=r"(?i)'Icosphere' makes about .* raise the spacing "
+                       r"to at least"):
+        bpy.ops.velogrow.new_growth(seed='SELECTED', spacing=0.001)
+    assert time.perf_counter() - t0 < 5.0
+    assert list(bpy.data.objects) == [ico] and ico.visible_get()
+
+
+@pytest.mark.parametrize("add", ["ico", "monkey", "cube"])
+def test_the_mesh_seed_estimate_matches_what_the_core_makes(clean_scene, addon, add):
+    {"ico": lambda: bpy.ops.mesh.primitive_ico_sphere_add(subdivisions=3),
+     "monkey": bpy.ops.mesh.primitive_monkey_add,
+     "cube": bpy.ops.mesh.primitive_cube_add}[add]()
+    src = bpy.context.active_object
+    v, f = addon.bridge.mesh_arrays(bpy.context, src)
+    est = addon.bridge.estimate_mesh_points(addon.bridge.mesh_area(v, f), 0.04)
+    obj, sess = growth(addon, "SELECTED", spacing=0.04)
+    assert est == pytest.approx(sess.surface.num_points, rel=0.3)
