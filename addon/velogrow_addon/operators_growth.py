@@ -117,6 +117,11 @@ def _status(context, obj, text=None):
     context.workspace.status_text_set(text)
 
 
+def budget_message(obj, s):
+    return (f"point budget reached: {s.num_points:,} points (budget "
+            f"{obj.velogrow.max_points:,}); raise it under Run to continue")
+
+
 class VELOGROW_OT_grow(_Guarded, bpy.types.Operator):
     """Grow the active growth object live (Esc or right-click stops)"""
     bl_idname = "velogrow.grow"
@@ -220,12 +225,15 @@ class VELOGROW_OT_step(_Guarded, bpy.types.Operator):
         obj = active_growth(context)
         sess = bridge.session_for(obj)
         t0 = time.perf_counter()
-        done, _ = sess.step(self.count)
+        done, _ = sess.step(self.count, max_points=obj.velogrow.max_points)
         bridge.stream(obj, sess)
         bridge.save_state(obj, sess)
         s = sess.surface
-        self.report({'INFO'}, f"{done} steps in {time.perf_counter() - t0:.2f} s; "
-                    f"{s.num_points:,} points, t = {s.time:.1f} s")
+        text = (f"{done} steps in {time.perf_counter() - t0:.2f} s; "
+                f"{s.num_points:,} points, t = {s.time:.1f} s")
+        if sess.over_budget:
+            text = (f"stopped after {done} of {self.count} steps: " + budget_message(obj, s))
+        self.report({'INFO'}, text)
         return {'FINISHED'}
 
 
@@ -285,11 +293,16 @@ class VELOGROW_OT_bake_sequence(_Guarded, bpy.types.Operator):
         frame0 = context.scene.frame_current
         wm = context.window_manager
         wm.progress_begin(0, count)
+        made, budget = 0, ""
         try:
             for k in range(count):
                 if k:
-                    sess.step(every)
+                    sess.step(every, max_points=obj.velogrow.max_points)
                 s = sess.surface
+                if k and sess.over_budget:
+                    # The growth stopped short of this frame's steps: no more frames.
+                    budget = budget_message(obj, s)
+                    break
                 me = bridge.mesh_from_baked(f"{obj.name} {k:03d}", s.to_mesh(), s)
                 o = bpy.data.objects.new(me.name, me)
                 coll.objects.link(o)
@@ -303,13 +316,16 @@ class VELOGROW_OT_bake_sequence(_Guarded, bpy.types.Operator):
                     o.keyframe_insert("hide_viewport", frame=f)
                     o.keyframe_insert("hide_render", frame=f)
                 wm.progress_update(k + 1)
+                made += 1
         finally:
             wm.progress_end()
         bridge.stream(obj, sess)
         bridge.save_state(obj, sess)
-        context.scene.frame_end = max(context.scene.frame_end, frame0 + count - 1)
-        self.report({'INFO'}, f"{count} meshes in '{coll.name}', frames {frame0}-"
-                    f"{frame0 + count - 1}")
+        context.scene.frame_end = max(context.scene.frame_end, frame0 + made - 1)
+        text = f"{made} meshes in '{coll.name}', frames {frame0}-{frame0 + made - 1}"
+        if budget:
+            text = f"stopped after {made} of {count} frames: {budget}; {text}"
+        self.report({'INFO'}, text)
         return {'FINISHED'}
 
 

@@ -32,6 +32,7 @@ class FreeGrowth:
 
     kind = "free"
     finished = False
+    over_budget = False  #: the last batch stopped at the point budget
 
     def __init__(self, surface):
         self.surface = surface
@@ -40,6 +41,7 @@ class FreeGrowth:
         """Up to n steps (``step(surface)`` does one; default Surface.step)."""
         t0 = time.perf_counter()
         done = 0
+        self.over_budget = False  # a raised budget lets a stopped growth go on
         while done < n and not stop.is_set():
             # Near the point budget, keep a copy: a step that would exceed it
             # is undone and the batch ends (the tick then reports the budget).
@@ -126,11 +128,18 @@ class RecipeProgram:
             if self.error is not None:
                 raise SessionError(f"recipe '{self.name}' failed: {self.error}")
 
+    over_budget = False
+
     def advance(self, n, budget_s, stop, max_points=None):
         self.wait_ready()
         t0 = time.perf_counter()
         done = 0
+        self.over_budget = False
         while done < n and not stop.is_set() and not self.finished:
+            # A recipe's step cannot be undone: it stops once at the budget.
+            if max_points and self.surface is not None and self.surface.num_points >= max_points:
+                self.over_budget = True
+                break
             with self._cv:
                 self._target = self.steps + 1
                 self._cv.notify_all()
@@ -246,10 +255,16 @@ class Session:
         self._stop.set()
         return self.wait()
 
-    def step(self, n=1):
-        """Runs n steps now (the tick function in background mode, tests)."""
-        self.start(n)
+    def step(self, n=1, max_points=None):
+        """Runs n steps now (the tick function in background mode, tests);
+        with ``max_points``, fewer if the next would exceed it (over_budget)."""
+        self.start(n, max_points=max_points)
         return self.wait()
+
+    @property
+    def over_budget(self):
+        """The last batch stopped at the point budget."""
+        return bool(getattr(self.program, "over_budget", False))
 
     def continue_freely(self):
         """After a finished recipe: further runs are free growth."""

@@ -81,3 +81,42 @@ def test_the_mesh_seed_estimate_matches_what_the_core_makes(clean_scene, addon, 
     est = addon.bridge.estimate_mesh_points(addon.bridge.mesh_area(v, f), 0.04)
     obj, sess = growth(addon, "SELECTED", spacing=0.04)
     assert est == pytest.approx(sess.surface.num_points, rel=0.3)
+
+
+# --- the point budget -------------------------------------------------------------------
+
+
+def test_step_stops_at_the_point_budget_and_keeps_the_growth(clean_scene, addon, capfd):
+    obj, sess = growth(addon, "SPHERE", size=2.0, spacing=0.2)
+    budget = 3 * sess.surface.num_points
+    obj.velogrow.max_points = budget
+    assert bpy.ops.velogrow.inflate(speed=2.0) == {'FINISHED'}
+    assert bpy.ops.velogrow.step(count=100000) == {'FINISHED'}
+    s = sess.surface
+    assert 0 < s.steps_done < 1000
+    assert budget / 2 < s.num_points <= budget
+    assert "point budget reached" in capfd.readouterr().out
+    # What was grown is stored and streamed.
+    assert addon.bridge.stored_state(obj) == s.to_bytes()
+    assert len(obj.data.vertices) == s.num_points
+    # A raised budget lets it go on.
+    steps = s.steps_done
+    obj.velogrow.max_points = 2 * budget
+    assert bpy.ops.velogrow.step(count=2) == {'FINISHED'}
+    assert sess.surface.steps_done == steps + 2
+
+
+def test_bake_sequence_stops_at_the_point_budget(clean_scene, addon, capfd):
+    obj, sess = growth(addon, "SPHERE", size=2.0, spacing=0.2)
+    budget = 3 * sess.surface.num_points
+    obj.velogrow.max_points = budget
+    bpy.ops.velogrow.inflate(speed=2.0)
+    f0 = bpy.context.scene.frame_current
+    assert bpy.ops.velogrow.bake_sequence(every=4, count=1000) == {'FINISHED'}
+    coll = bpy.data.collections[f"{obj.name} Sequence"]
+    frames = len(coll.objects)
+    assert 1 < frames < 20
+    assert all(len(o.data.vertices) <= budget for o in coll.objects)
+    assert bpy.context.scene.frame_end == max(250, f0 + frames - 1)
+    assert "point budget reached" in capfd.readouterr().out
+    assert addon.bridge.stored_state(obj) == sess.surface.to_bytes()
