@@ -275,14 +275,19 @@ def display_colors(obj, s):
         rgba = np.ones((n, 4), dtype=np.float32)
         rgba[:, :3] = s.colors
         return rgba
-    v = s.velocities
-    speed = np.sqrt(v[:, 0] * v[:, 0] + v[:, 1] * v[:, 1] + v[:, 2] * v[:, 2])
-    top = obj.velogrow.color_max_speed
-    if top <= 0.0:
-        top = float(speed.max()) if n else 1.0
+    # float64: a float32 speed squared overflows above ~1e19; a NaN or infinite
+    # speed shows as the fastest colour, a NaN or infinite top as "the fastest point".
+    v = np.asarray(s.velocities, dtype=np.float64)
+    speed = np.sqrt(np.einsum("ij,ij->i", v, v))
+    speed = np.nan_to_num(speed, nan=np.inf, posinf=np.inf)
+    top = float(obj.velogrow.color_max_speed)
+    if not (0.0 < top < np.inf):
+        finite = speed[np.isfinite(speed)]
+        top = float(finite.max()) if len(finite) else 1.0
     # A 256-entry ramp looked up by speed: one gather instead of (N, 3) blends.
-    idx = speed * np.float32((len(SPEED_RAMP) - 1) / max(top, 1e-9))
-    np.clip(idx, 0, len(SPEED_RAMP) - 1, out=idx)
+    with np.errstate(over='ignore', invalid='ignore'):
+        idx = speed / max(top, 1e-9) * (len(SPEED_RAMP) - 1)  # the top: the last entry
+    idx = np.clip(np.nan_to_num(idx, nan=len(SPEED_RAMP) - 1), 0, len(SPEED_RAMP) - 1)
     return np.take(SPEED_RAMP, idx.astype(np.intp), axis=0)
 
 

@@ -1,5 +1,6 @@
 """Operators that create, run, step and bake growth objects."""
 
+import math
 import time
 
 import bpy
@@ -19,6 +20,42 @@ def active_growth(context):
     return obj
 
 
+#: The largest magnitude an operator's float setting may have, unless the
+#: operator's _max_values says otherwise: lengths in point spacings, durations.
+MAX_VALUE = 1e4
+#: Settings that become velocities (spacings per second, or per second per
+#: spacing): at 100 a step (dt = 0.1 s) moves points 10 spacings, already
+#: multiplying a small seed's points eightfold; at 1e4 one step asks for
+#: hundreds of millions of points.
+MAX_SPEED = 100.0
+SPEEDS = ("speed", "scale", "strength", "angular_speed", "depth", "peak_height", "height")
+#: World-space settings (locations, in scene units) may be larger.
+MAX_WORLD = 1e9
+
+
+def check_inputs(op):
+    """Raises SessionError for a NaN, infinite or absurdly large float setting
+    (Blender's min/max let NaN through, and a script may pass anything),
+    before an operator touches a session."""
+    limits = getattr(op, "_max_values", {})
+    for prop in op.properties.bl_rna.properties:
+        if prop.type != 'FLOAT':
+            continue
+        value = getattr(op, prop.identifier)
+        values = list(value) if getattr(prop, "array_length", 0) > 0 else [value]
+        shown = ", ".join(f"{v:g}" for v in values)
+        if not all(math.isfinite(v) for v in values):
+            kind = "a positive finite" if prop.hard_min > 0.0 else "a finite"
+            raise SessionError(f"{prop.name} must be {kind} number, got {shown}")
+        bound = limits.get(prop.identifier)
+        if bound is None:
+            bound = (MAX_WORLD if prop.subtype in {'XYZ', 'TRANSLATION'} else
+                     MAX_SPEED if prop.identifier in SPEEDS else MAX_VALUE)
+        if max(abs(v) for v in values) > bound:
+            raise SessionError(f"{prop.name} {shown} is too large; use a value between "
+                               f"{-bound:g} and {bound:g}")
+
+
 class _Guarded:
     """execute() runs self.run(context); user errors become reports."""
 
@@ -27,6 +64,7 @@ class _Guarded:
             self.report({'ERROR'}, native.error)
             return {'CANCELLED'}
         try:
+            check_inputs(self)
             return self.run(context)
         except user_errors() as exc:
             self.report({'ERROR'}, message(exc))
@@ -45,6 +83,7 @@ class VELOGROW_OT_new_growth(_Guarded, bpy.types.Operator):
     size: FloatProperty(name="Size", default=2.0, min=0.001, unit='LENGTH')
     spacing: FloatProperty(name="Point Spacing", default=0.0, min=0.0, unit='LENGTH',
                            description="0: the Create panel's fraction of the size")
+    _max_values = {"size": MAX_WORLD, "spacing": MAX_WORLD}
 
     def invoke(self, context, event):
         st = context.scene.velogrow
@@ -79,6 +118,7 @@ class VELOGROW_OT_new_recipe(_Guarded, bpy.types.Operator):
     recipe: StringProperty(name="Model", default="")
     seed: IntProperty(name="Seed", default=-1, min=-1, description="-1: the panel's seed")
     size: FloatProperty(name="Size", default=0.0, min=0.0, unit='LENGTH')
+    _max_values = {"size": MAX_WORLD}
 
     def run(self, context):
         st = context.scene.velogrow

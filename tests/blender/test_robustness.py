@@ -120,3 +120,61 @@ def test_bake_sequence_stops_at_the_point_budget(clean_scene, addon, capfd):
     assert bpy.context.scene.frame_end == max(250, f0 + frames - 1)
     assert "point budget reached" in capfd.readouterr().out
     assert addon.bridge.stored_state(obj) == sess.surface.to_bytes()
+
+
+# --- bad numbers --------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("op, kw, pattern", [
+    ("inflate", {"speed": -1e30}, "Speed .* too large"),
+    # Blender 3.4 clamps an infinite float to FLT_MAX, 4.5 keeps it.
+    ("inflate", {"speed": float("inf")}, "Speed (must be a finite number|.* too large)"),
+    ("inflate", {"speed": float("nan")}, "Speed must be a finite number"),
+    ("pull", {"speed": 1.0, "direction": (float("nan"), 0.0, 1.0)}, "Axis must be a finite"),
+    ("pull", {"speed": 1.0, "direction": (1e30, 0.0, 1.0)}, "Axis .* too large"),
+    ("gravity", {"strength": float("inf")}, "Strength (must be a finite number|.* too large)"),
+    ("thorn", {"location": (1.0, 0.0, 0.0), "scale": 1e30}, "Scale .* too large"),
+    ("gaussian", {"location": (float("nan"), 0.0, 0.0)}, "Location must be a finite"),
+    ("branch_net", {"location": (1.0, 0.0, 0.0), "radius": float("nan")},
+     "Radius must be a positive finite number"),
+    ("branch_net", {"location": (1.0, 0.0, 0.0), "speed": float("inf")},
+     "Speed (must be a positive finite number|.* too large)"),
+    ("branch_net", {"location": (float("nan"), 0.0, 0.0)}, "Location must be a finite"),
+])
+def test_non_finite_or_absurd_values_are_refused_before_touching_the_session(
+        clean_scene, addon, op, kw, pattern):
+    obj, sess = growth(addon, "SPHERE", size=2.0, spacing=0.2)
+    bpy.ops.velogrow.inflate(speed=1.0)
+    before = sess.surface.to_bytes()
+    state = stored(addon, obj)
+    with pytest.raises(RuntimeError, match=pattern):
+        getattr(bpy.ops.velogrow, op)(**kw)
+    assert sess.surface.to_bytes() == before and stored(addon, obj) == state
+    assert type(sess.program).__name__ == "FreeGrowth"
+    assert bpy.ops.velogrow.step(count=2) == {'FINISHED'}
+    assert np.all(np.isfinite(sess.surface.positions))
+
+
+def test_speed_colours_survive_huge_and_non_finite_speeds(clean_scene, addon):
+    obj, sess = growth(addon, "SPHERE", size=2.0, spacing=0.2)
+    s = sess.surface
+    v = np.zeros((s.num_points, 3), dtype=np.float32)
+    v[0] = 3e38  # their squares overflow float32 (the core refuses NaN and inf)
+    v[1] = -1e30
+    v[2] = (2e19, 0.0, 0.0)
+    v[3] = (1.0, 0.0, 0.0)
+    s.velocities = v
+    ramp = addon.bridge.SPEED_RAMP
+    for top in (0.0, float("nan"), float("inf"), 2.0):
+        obj.velogrow.color_max_speed = top
+        col = addon.bridge.display_colors(obj, s)
+        assert col.shape == (s.num_points, 4) and np.all(np.isfinite(col))
+        np.testing.assert_array_equal(col[4:], np.tile(ramp[0], (s.num_points - 4, 1)))
+        if top == 2.0:
+            np.testing.assert_array_equal(col[:3], np.tile(ramp[-1], (3, 1)))  # clamped
+            np.testing.assert_array_equal(col[3], ramp[127])  # 1 of 2: half way
+        else:  # the fastest point is the top
+            np.testing.assert_array_equal(col[0], ramp[-1])
+    s.velocities = np.zeros_like(v)
+    obj.velogrow.color_max_speed = float("nan")
+    assert bpy.ops.velogrow.step() == {'FINISHED'}
