@@ -446,20 +446,34 @@ def _remaining_net(d, dt):
     return native.vg.petri.PetriNet(spec)
 
 
+def _finite_numbers(d):
+    def ok(x):
+        if isinstance(x, (list, tuple)):
+            return all(ok(y) for y in x)
+        return not isinstance(x, float) or math.isfinite(x)
+    return all(ok(v) for v in d.values())
+
+
 def restore_branches(obj, sess, program_json):
     """Continues the stored branch nets of a reloaded session (undo, reopen)."""
-    import json
+    from .session import parse_program
     try:
-        prog = json.loads(program_json or "{}")
-    except ValueError:
+        prog = parse_program(program_json)
+    except SessionError:
+        return 0  # session_for reports it
+    branches = prog.get("branches", ())
+    if not isinstance(branches, list):
         return 0
-    states = [d for d in prog.get("branches", ()) if d.get("place") != "finished"]
+    # A branch stored with a NaN or infinite number (older versions accepted
+    # them) would poison every step: it is left out.
+    branches = [d for d in branches if isinstance(d, dict) and _finite_numbers(d)]
+    states = [d for d in branches if d.get("place") != "finished"]
     if not states or isinstance(sess.program, BranchGrowth) or sess.program.kind != "free":
         return 0
     s = sess.surface
     branching = native.vg.recipes.branching
     wrapper = BranchGrowth(sess.program)
-    for d in prog["branches"]:
+    for d in branches:
         b = branching.Branch.__new__(branching.Branch)
         b.k = int(d["k"])
         b.out = np.asarray(d["out"], dtype=float)

@@ -297,15 +297,50 @@ class Session:
             surface = vg.Surface.from_bytes(bytes(data))
         except Exception as exc:
             raise SessionError(f"the stored growth state is unreadable: {exc}") from exc
-        try:
-            prog = json.loads(program_json or '{"kind": "free"}')
-        except ValueError:
-            prog = {"kind": "free"}
+        prog = parse_program(program_json)
         if (prog.get("kind") == "recipe" and not prog.get("finished")
                 and not prog.get("touched")):
-            program = RecipeProgram(prog["name"], prog["seed"], prog.get("params", {}),
-                                    skip=prog.get("steps", 0))
+            try:
+                program = RecipeProgram(prog["name"], prog["seed"], prog.get("params", {}),
+                                        skip=prog.get("steps", 0))
+            except Exception as exc:  # a missing key, a wrong type, an unknown recipe
+                raise SessionError("the stored growth state is unreadable: its recipe "
+                                   f"({_describe(exc)})") from exc
             sess = cls(surface, program)
             sess._replayed_from = surface
             return sess
         return cls(surface)
+
+
+def _describe(exc):
+    if isinstance(exc, KeyError):
+        return f"no {exc}"
+    return str(exc) or exc.__class__.__name__
+
+
+def parse_program(program_json):
+    """The stored program (a dict); raises SessionError when it is not one.
+
+    No program (an empty string) is free growth, as files older than the
+    program record hold."""
+    if not program_json:
+        return {"kind": "free"}
+    try:
+        prog = json.loads(program_json)
+    except (TypeError, ValueError) as exc:
+        raise SessionError(f"the stored growth state is unreadable: its program ({exc})") from exc
+    if not isinstance(prog, dict):
+        raise SessionError("the stored growth state is unreadable: its program is "
+                           f"{type(prog).__name__}, not a record")
+    kind = prog.get("kind", "free")
+    if kind not in ("free", "recipe"):
+        raise SessionError(f"the stored growth state is unreadable: unknown program {kind!r}")
+    if kind == "recipe" and not prog.get("finished") and not prog.get("touched"):
+        if not isinstance(prog.get("name"), str) or not isinstance(prog.get("seed"), int):
+            raise SessionError("the stored growth state is unreadable: its recipe has no "
+                               "name or seed")
+        if not isinstance(prog.get("params", {}), dict) or not isinstance(
+                prog.get("steps", 0), int):
+            raise SessionError("the stored growth state is unreadable: its recipe's "
+                               "parameters or steps are malformed")
+    return prog

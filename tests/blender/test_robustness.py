@@ -178,3 +178,37 @@ def test_speed_colours_survive_huge_and_non_finite_speeds(clean_scene, addon):
     s.velocities = np.zeros_like(v)
     obj.velogrow.color_max_speed = float("nan")
     assert bpy.ops.velogrow.step() == {'FINISHED'}
+
+
+# --- the stored program -------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("program", ['[1,2]', '{"kind":"recipe","name":"tomato"}', '"free"',
+                                     '{"kind":"recipe","name":"no such model","seed":1}',
+                                     '{"kind": ', '{"kind":"vortex"}'])
+def test_a_malformed_stored_program_is_reported(clean_scene, addon, program):
+    obj, sess = growth(addon, "SPHERE", size=2.0, spacing=0.2)
+    obj[addon.bridge.PROGRAM_KEY] = program
+    addon.bridge.close_all()
+    with pytest.raises(RuntimeError, match="(?i)stored growth state is unreadable"):
+        bpy.ops.velogrow.step()
+    with pytest.raises(RuntimeError, match="(?i)stored growth state is unreadable"):
+        bpy.ops.velogrow.inflate()
+    assert obj[addon.bridge.PROGRAM_KEY] == program
+
+
+
+def test_a_branch_net_stored_with_a_nan_is_left_out_when_the_nets_continue(clean_scene, addon):
+    import json
+    obj, sess = growth(addon, "SPHERE", size=2.0, spacing=0.2)
+    assert bpy.ops.velogrow.branch_net(location=(1.0, 0.0, 0.0)) == {'FINISHED'}
+    prog = json.loads(obj[addon.bridge.PROGRAM_KEY])
+    bad = dict(prog["branches"][0], k=1, radius=float("nan"))  # as older versions stored it
+    prog["branches"].append(bad)
+    obj[addon.bridge.PROGRAM_KEY] = json.dumps(prog)
+    addon.bridge.close_all()
+    sess = addon.bridge.session_for(obj)
+    assert addon.operators_shape.restore_branches(obj, sess, obj[addon.bridge.PROGRAM_KEY]) == 1
+    assert [b.k for b in sess.program.branches] == [0]
+    assert bpy.ops.velogrow.step(count=3) == {'FINISHED'}
+    assert np.all(np.isfinite(sess.surface.positions))
