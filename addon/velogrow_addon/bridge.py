@@ -103,6 +103,13 @@ def drop_stale_sessions():
     return len(live)
 
 
+def forget_session(obj):
+    """Closes obj's session; the next use reloads it from the stored state."""
+    sess = _sessions.pop(obj.velogrow.uid, None)
+    if sess is not None:
+        sess.close()
+
+
 def close_all():
     for sess in _sessions.values():
         sess.close()
@@ -298,6 +305,8 @@ def stream(obj, sess, surface=None):
     point count changed, or when edges or triangles are shown (their topology
     changes every step).
     """
+    if obj.mode == 'EDIT':  # an edit-mode mesh cannot be rebuilt; nothing is touched
+        raise SessionError(f"'{obj.name}' is in Edit Mode; switch it to Object Mode (Tab)")
     s = surface if surface is not None else sess.surface
     me = obj.data
     n = s.num_points

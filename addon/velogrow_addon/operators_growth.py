@@ -13,11 +13,34 @@ from .errors import message, user_errors
 from .session import RecipeProgram, SessionError
 
 
-def active_growth(context):
+def active_growth(context, op=None, prepare=True):
+    """The active growth object, ready to be stepped and streamed into
+    (``prepare``: in Object Mode); raises SessionError."""
     obj = context.active_object
     if not bridge.is_growth(obj):
         raise SessionError("select a growth object (create one under Grow > Create)")
+    if prepare:
+        prepare_growth(context, obj, op)
     return obj
+
+
+def prepare_growth(context, obj, op=None):
+    """Before an operator touches the session: the object leaves Edit Mode (or
+    a paint mode), whose mesh cannot be rebuilt, keeping its selection for
+    Limit: Selection."""
+    if obj.mode != 'OBJECT':
+        if obj.mode == 'EDIT':
+            obj.update_from_editmode()  # the edit-mode selection, for Limit: Selection
+        try:
+            if context.view_layer.objects.active != obj:
+                raise RuntimeError("not the active object")
+            bpy.ops.object.mode_set(mode='OBJECT')
+        except RuntimeError as exc:
+            raise SessionError(f"'{obj.name}' is in {obj.mode.replace('_', ' ').title()} "
+                               "Mode; switch it to Object Mode (Tab) and try again") from exc
+        if obj.mode != 'OBJECT':
+            raise SessionError(f"'{obj.name}' could not leave {obj.mode.title()} Mode; "
+                               "switch it to Object Mode (Tab) and try again")
 
 
 #: The largest magnitude an operator's float setting may have, unless the
@@ -262,7 +285,7 @@ class VELOGROW_OT_step(_Guarded, bpy.types.Operator):
     count: IntProperty(name="Steps", default=1, min=1, max=100000)
 
     def run(self, context):
-        obj = active_growth(context)
+        obj = active_growth(context, self)
         sess = bridge.session_for(obj)
         t0 = time.perf_counter()
         done, _ = sess.step(self.count, max_points=obj.velogrow.max_points)
@@ -288,7 +311,7 @@ class VELOGROW_OT_bake(_Guarded, bpy.types.Operator):
     name: StringProperty(name="Name", default="")
 
     def run(self, context):
-        obj = active_growth(context)
+        obj = active_growth(context, self)
         sess = bridge.session_for(obj)
         sess.wait()
         s = sess.surface
@@ -323,7 +346,7 @@ class VELOGROW_OT_bake_sequence(_Guarded, bpy.types.Operator):
     count: IntProperty(name="Frames", default=-1, min=-1)
 
     def run(self, context):
-        obj = active_growth(context)
+        obj = active_growth(context, self)
         st = context.scene.velogrow
         every = self.every if self.every > 0 else st.bake_every
         count = self.count if self.count > 0 else st.bake_count

@@ -32,7 +32,7 @@ class _ShapeOperator(_Guarded):
                                description="Label of an int channel; -1: the panel's")
 
     def run(self, context):
-        obj = active_growth(context)
+        obj = active_growth(context, self)
         sess = bridge.session_for(obj)
         sess.wait()  # a running growth: apply between two steps
         s = sess.surface
@@ -42,11 +42,24 @@ class _ShapeOperator(_Guarded):
         channel = self.channel or st.channel
         label = self.channel_label if self.channel_label >= 0 else st.channel_label
         mask = bridge.limit_mask(obj, s, limit, group, channel, label)
-        text = self.apply(context, obj, s, mask)
-        if sess.program.kind == "recipe":
-            sess.touched = True
-        bridge.stream(obj, sess)
-        bridge.save_state(obj, sess)
+        restore = sess.checkpoint()
+        try:
+            text = self.apply(context, obj, s, mask)
+            if sess.program.kind == "recipe":
+                sess.touched = True
+            bridge.stream(obj, sess)
+            bridge.save_state(obj, sess)
+        except BaseException:
+            # Failed half-way: the session goes back to what the object stores.
+            if restore is not None:
+                restore()
+                try:
+                    bridge.stream(obj, sess)
+                except Exception:
+                    pass
+            else:
+                bridge.forget_session(obj)
+            raise
         self.report({'INFO'}, text or self.bl_label)
         return {'FINISHED'}
 

@@ -261,6 +261,24 @@ class Session:
         self.start(n, max_points=max_points)
         return self.wait()
 
+    def checkpoint(self):
+        """A function that puts the idle session back as it is now (an
+        operator that fails half-way restores it), or None for a recipe
+        (whose surface its own thread holds: reload it from the stored state)."""
+        if self.program.kind != "free":
+            return None
+        prog, surface, touched = self.program, self.surface.copy(), self.touched
+        branches = list(getattr(prog, "branches", ()))
+
+        def restore():
+            self.program = prog
+            if hasattr(prog, "branches"):
+                prog.branches[:] = branches
+            prog.surface = surface
+            self._surface = surface
+            self.touched = touched
+        return restore
+
     @property
     def over_budget(self):
         """The last batch stopped at the point budget."""

@@ -212,3 +212,68 @@ def test_a_branch_net_stored_with_a_nan_is_left_out_when_the_nets_continue(clean
     assert [b.k for b in sess.program.branches] == [0]
     assert bpy.ops.velogrow.step(count=3) == {'FINISHED'}
     assert np.all(np.isfinite(sess.surface.positions))
+
+# --- Edit Mode ----------------------------------------------------------------------------
+
+
+def test_operators_in_edit_mode_switch_to_object_mode_and_use_its_selection(clean_scene,
+                                                                           addon):
+    import bmesh
+    obj, sess = growth(addon, "SPHERE", size=2.0, spacing=0.2)
+    s = sess.surface
+    assert bpy.ops.object.mode_set(mode='EDIT') == {'FINISHED'}
+    bm = bmesh.from_edit_mesh(obj.data)
+    upper = np.array([v.co.z > 0.0 for v in bm.verts])  # selected in Edit Mode
+    for v, up in zip(bm.verts, upper):
+        v.select_set(bool(up))
+    bmesh.update_edit_mesh(obj.data)
+    assert bpy.ops.velogrow.inflate(speed=1.0, limit='SELECTION') == {'FINISHED'}
+    assert obj.mode == 'OBJECT'
+    np.testing.assert_array_equal(np.linalg.norm(sess.surface.velocities, axis=1) > 0, upper)
+    assert addon.bridge.stored_state(obj) == sess.surface.to_bytes()
+    for op, kw in ((bpy.ops.velogrow.step, {"count": 2}),
+                   (bpy.ops.velogrow.gravity, {"strength": 0.1}),
+                   (bpy.ops.velogrow.bake_sequence, {"every": 1, "count": 2})):
+        bpy.context.view_layer.objects.active = obj
+        assert bpy.ops.object.mode_set(mode='EDIT') == {'FINISHED'}
+        t = sess.surface.time
+        assert op(**kw) == {'FINISHED'}
+        assert obj.mode == 'OBJECT'
+        s = sess.surface
+        assert addon.bridge.stored_state(obj) == s.to_bytes()  # stored what the session did
+        np.testing.assert_array_equal(addon.bridge.streamed_positions(obj), s.positions)
+    assert s.time > t
+
+
+def test_stream_refuses_an_edit_mode_mesh_without_touching_it(clean_scene, addon):
+    obj, sess = growth(addon, "SPHERE", size=2.0, spacing=0.2)
+    n = len(obj.data.vertices)
+    bpy.ops.object.mode_set(mode='EDIT')
+    with pytest.raises(addon.session.SessionError, match="Edit Mode"):
+        addon.bridge.stream(obj, sess)
+    bpy.ops.object.mode_set(mode='OBJECT')
+    assert len(obj.data.vertices) == n
+
+
+
+def test_an_operator_failing_half_way_leaves_the_session_as_it_was(clean_scene, addon,
+                                                                    monkeypatch):
+    obj, sess = growth(addon, "SPHERE", size=2.0, spacing=0.2)
+    bpy.ops.velogrow.inflate(speed=1.0)
+    before, state = sess.surface.to_bytes(), stored(addon, obj)
+    real = addon.bridge.stream
+    calls = []
+
+    def failing_stream(o, ss, surface=None):
+        calls.append(o.name)
+        if len(calls) == 1:
+            raise addon.session.SessionError("the mesh could not be written (test)")
+        return real(o, ss, surface)
+
+    monkeypatch.setattr(addon.bridge, "stream", failing_stream)
+    with pytest.raises(RuntimeError, match="could not be written"):
+        bpy.ops.velogrow.pull(speed=2.0, direction=(1.0, 0.0, 0.0))
+    assert sess.surface.to_bytes() == before and stored(addon, obj) == state
+    monkeypatch.setattr(addon.bridge, "stream", real)
+    assert bpy.ops.velogrow.step() == {'FINISHED'}
+    assert addon.bridge.stored_state(obj) == sess.surface.to_bytes()
