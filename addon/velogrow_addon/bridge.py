@@ -60,6 +60,19 @@ def session_for(obj):
     return sess
 
 
+def make_mesh_single_user(obj):
+    """Gives obj a copy of its mesh when other objects use it too (a linked
+    duplicate, Alt-D): each growth object streams its own surface into its
+    mesh. Returns the names of the objects it shared the mesh with."""
+    me = obj.data
+    if me.users <= 1 + int(me.use_fake_user):
+        return []
+    others = [o.name for o in bpy.data.objects if o.data == me and o != obj]
+    if others:
+        obj.data = me.copy()
+    return others
+
+
 def stored_state(obj):
     """The surface bytes stored in the object."""
     raw = obj[STATE_KEY]

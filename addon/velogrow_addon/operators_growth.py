@@ -15,7 +15,8 @@ from .session import RecipeProgram, SessionError
 
 def active_growth(context, op=None, prepare=True):
     """The active growth object, ready to be stepped and streamed into
-    (``prepare``: in Object Mode); raises SessionError."""
+    (``prepare``: in Object Mode, its mesh its own; ``op`` reports what
+    changed); raises SessionError."""
     obj = context.active_object
     if not bridge.is_growth(obj):
         raise SessionError("select a growth object (create one under Grow > Create)")
@@ -27,7 +28,8 @@ def active_growth(context, op=None, prepare=True):
 def prepare_growth(context, obj, op=None):
     """Before an operator touches the session: the object leaves Edit Mode (or
     a paint mode), whose mesh cannot be rebuilt, keeping its selection for
-    Limit: Selection."""
+    Limit: Selection; a mesh shared with another object (a linked duplicate,
+    Alt-D) is made the object's own, or each would overwrite the other's."""
     if obj.mode != 'OBJECT':
         if obj.mode == 'EDIT':
             obj.update_from_editmode()  # the edit-mode selection, for Limit: Selection
@@ -41,6 +43,10 @@ def prepare_growth(context, obj, op=None):
         if obj.mode != 'OBJECT':
             raise SessionError(f"'{obj.name}' could not leave {obj.mode.title()} Mode; "
                                "switch it to Object Mode (Tab) and try again")
+    others = bridge.make_mesh_single_user(obj)
+    if others and op is not None:
+        op.report({'INFO'}, f"'{obj.name}' shared its mesh with {', '.join(others)} (a linked "
+                  "duplicate); it now has its own, so the growths no longer overwrite each other")
 
 
 #: The largest magnitude an operator's float setting may have, unless the

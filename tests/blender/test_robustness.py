@@ -277,3 +277,22 @@ def test_an_operator_failing_half_way_leaves_the_session_as_it_was(clean_scene, 
     monkeypatch.setattr(addon.bridge, "stream", real)
     assert bpy.ops.velogrow.step() == {'FINISHED'}
     assert addon.bridge.stored_state(obj) == sess.surface.to_bytes()
+
+# --- linked duplicates --------------------------------------------------------------------
+
+
+def test_a_linked_duplicate_gets_its_own_mesh_when_operated(clean_scene, addon, capfd):
+    obj, sess = growth(addon, "SPHERE", size=2.0, spacing=0.2)
+    bpy.ops.velogrow.inflate(speed=1.0)
+    assert bpy.ops.object.duplicate(linked=True) == {'FINISHED'}
+    dup = bpy.context.active_object
+    assert dup is not obj and dup.data == obj.data
+    assert bpy.ops.velogrow.step(count=3) == {'FINISHED'}
+    assert dup.data != obj.data
+    assert "shared its mesh with" in capfd.readouterr().out
+    dsess = addon.bridge.session_for(dup)
+    assert dsess is not sess and dup.velogrow.uid != obj.velogrow.uid
+    np.testing.assert_array_equal(addon.bridge.streamed_positions(dup), dsess.surface.positions)
+    # The original's mesh still shows the original's surface.
+    np.testing.assert_array_equal(addon.bridge.streamed_positions(obj), sess.surface.positions)
+    assert sess.surface.steps_done == 0 and dsess.surface.steps_done == 3
