@@ -51,6 +51,7 @@ def session_for(obj):
             props.uid = uuid.uuid4().hex
             sess = None
     if sess is None:
+        drop_orphan_sessions()  # deleted objects' sessions go when another opens
         if STATE_KEY not in obj:
             raise SessionError(f"'{obj.name}' has no stored growth state")
         sess = Session.from_state(stored_state(obj), obj.get(PROGRAM_KEY, ""))
@@ -121,6 +122,17 @@ def forget_session(obj):
     sess = _sessions.pop(obj.velogrow.uid, None)
     if sess is not None:
         sess.close()
+
+
+def drop_orphan_sessions():
+    """Closes the sessions whose object was deleted. Returns how many."""
+    if not _sessions:
+        return 0
+    live = {o.velogrow.uid for o in bpy.data.objects if is_growth(o)}
+    gone = [uid for uid in _sessions if uid not in live]
+    for uid in gone:
+        _sessions.pop(uid).close()
+    return len(gone)
 
 
 def close_all():

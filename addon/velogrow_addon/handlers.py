@@ -1,4 +1,4 @@
-"""Application handlers: sessions follow file loads, saves and undo."""
+"""Application handlers: sessions follow file loads, saves, undo and deletions."""
 
 import bpy
 from bpy.app.handlers import persistent
@@ -29,8 +29,23 @@ def _undo_post(*_args):
     bridge.drop_stale_sessions()
 
 
-_HANDLERS = (("load_pre", _load_pre), ("save_pre", _save_pre), ("undo_post", _undo_post),
-             ("redo_post", _undo_post))
+_object_count = [-1]
+
+
+@persistent
+def _depsgraph_post(*_args):
+    # A deleted growth object's session is closed (its worker and memory
+    # freed). Cheap on every update: the objects are only looked through when
+    # their number changed.
+    n = len(bpy.data.objects)
+    if n != _object_count[0]:
+        _object_count[0] = n
+        bridge.drop_orphan_sessions()
+
+
+_HANDLERS = (("load_pre", _load_pre), ("save_pre", _save_pre),
+             ("undo_post", _undo_post), ("redo_post", _undo_post),
+             ("depsgraph_update_post", _depsgraph_post))
 
 
 def register():

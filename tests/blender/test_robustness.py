@@ -213,6 +213,7 @@ def test_a_branch_net_stored_with_a_nan_is_left_out_when_the_nets_continue(clean
     assert bpy.ops.velogrow.step(count=3) == {'FINISHED'}
     assert np.all(np.isfinite(sess.surface.positions))
 
+
 # --- Edit Mode ----------------------------------------------------------------------------
 
 
@@ -277,6 +278,28 @@ def test_an_operator_failing_half_way_leaves_the_session_as_it_was(clean_scene, 
     monkeypatch.setattr(addon.bridge, "stream", real)
     assert bpy.ops.velogrow.step() == {'FINISHED'}
     assert addon.bridge.stored_state(obj) == sess.surface.to_bytes()
+
+
+# --- the add-on's life cycle -------------------------------------------------------------
+
+
+def test_the_session_of_a_deleted_object_is_closed(clean_scene, addon):
+    obj, sess = growth(addon, "SPHERE", size=2.0, spacing=0.2)
+    keep, _ = growth(addon, "DISC", size=2.0, spacing=0.2)
+    uid = obj.velogrow.uid
+    assert uid in addon.bridge._sessions
+    bpy.data.objects.remove(obj)
+    bpy.context.view_layer.update()  # a depsgraph update follows a deletion
+    assert uid not in addon.bridge._sessions
+    assert keep.velogrow.uid in addon.bridge._sessions
+    # Also without an update: when another session opens.
+    obj2, _ = growth(addon, "PLANE", size=2.0, spacing=0.2)
+    uid2 = obj2.velogrow.uid
+    bpy.data.objects.remove(obj2)
+    addon.bridge._sessions.pop(keep.velogrow.uid).close()
+    addon.bridge.session_for(keep)
+    assert uid2 not in addon.bridge._sessions
+
 
 # --- linked duplicates --------------------------------------------------------------------
 
