@@ -117,6 +117,17 @@ def drop_stale_sessions():
     return len(live)
 
 
+def object_for_uid(uid, name=""):
+    """The growth object holding session ``uid`` (the one named ``name`` if a
+    duplicate still shares the uid), or None."""
+    if not uid:
+        return None
+    obj = bpy.data.objects.get(name) if name else None
+    if is_growth(obj) and obj.velogrow.uid == uid:
+        return obj
+    return next((o for o in bpy.data.objects if is_growth(o) and o.velogrow.uid == uid), None)
+
+
 def forget_session(obj):
     """Closes obj's session; the next use reloads it from the stored state."""
     sess = _sessions.pop(obj.velogrow.uid, None)
@@ -133,6 +144,28 @@ def drop_orphan_sessions():
     for uid in gone:
         _sessions.pop(uid).close()
     return len(gone)
+
+
+def save_all():
+    """Stops every session's worker and stores its growth in its object (the
+    add-on being disabled: nothing grown is lost). Returns the objects saved."""
+    saved = []
+    for uid, sess in list(_sessions.items()):
+        obj = object_for_uid(uid, getattr(sess, "owner", ""))
+        try:
+            sess.stop()
+        except Exception as exc:  # a failed batch: the state before it is kept
+            print(f"velogrow: {exc}")
+        if obj is None:
+            continue
+        try:
+            save_state(obj, sess)
+            saved.append(obj.name)
+            if obj.mode == 'OBJECT':
+                stream(obj, sess)
+        except Exception as exc:  # never block disabling
+            print(f"velogrow: could not store {obj.name}: {exc}")
+    return saved
 
 
 def close_all():

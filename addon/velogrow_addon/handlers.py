@@ -3,12 +3,20 @@
 import bpy
 from bpy.app.handlers import persistent
 
-from . import bridge
+from . import bridge, operators_growth, tick
 
 
 @persistent
 def _load_pre(*_args):
+    # Loading a file ends the modal runs (their handlers go with the old file).
+    operators_growth.end_all_runs()
     bridge.close_all()
+
+
+@persistent
+def _load_post(*_args):
+    # A file saved during a run holds running = True; nothing runs after loading.
+    clear_running_flags()
 
 
 @persistent
@@ -43,19 +51,44 @@ def _depsgraph_post(*_args):
         bridge.drop_orphan_sessions()
 
 
-_HANDLERS = (("load_pre", _load_pre), ("save_pre", _save_pre),
+def clear_running_flags():
+    """running = False on every growth object without a live modal run."""
+    for obj in bpy.data.objects:
+        if (bridge.is_growth(obj) and obj.velogrow.running
+                and operators_growth.live_run(obj.velogrow.uid) is None):
+            obj.velogrow.running = False
+
+
+_HANDLERS = (("load_pre", _load_pre), ("load_post", _load_post), ("save_pre", _save_pre),
              ("undo_post", _undo_post), ("redo_post", _undo_post),
              ("depsgraph_update_post", _depsgraph_post))
 
 
+def _remove(name, fn):
+    # By name too: a reloaded module's handlers are other function objects.
+    lst = getattr(bpy.app.handlers, name)
+    for h in list(lst):
+        if h is fn or (getattr(h, "__module__", None) == fn.__module__
+                       and getattr(h, "__name__", None) == fn.__name__):
+            lst.remove(h)
+
+
 def register():
     for name, fn in _HANDLERS:
+        _remove(name, fn)
         getattr(bpy.app.handlers, name).append(fn)
 
 
 def unregister():
+    """Stops the runs and stores every session's growth in its object, then
+    closes the sessions (disabling the add-on loses nothing)."""
     for name, fn in _HANDLERS:
-        lst = getattr(bpy.app.handlers, name)
-        if fn in lst:
-            lst.remove(fn)
+        _remove(name, fn)
+    operators_growth.end_all_runs()
+    try:
+        bridge.save_all()
+        clear_running_flags()
+    except Exception as exc:  # never block disabling (e.g. data not accessible)
+        print(f"velogrow: could not store the growth objects: {exc}")
     bridge.close_all()
+    tick._runs.clear()

@@ -191,6 +191,54 @@ def budget_message(obj, s):
             f"{obj.velogrow.max_points:,}); raise it under Run to continue")
 
 
+class _ModalRun:
+    """One object's modal Grow: its timer, and when its modal last ran."""
+
+    def __init__(self, wm, timer, workspace):
+        self.wm, self.timer, self.workspace = wm, timer, workspace
+        self.seen = time.perf_counter()
+
+    def end(self):
+        """Removes the timer and the status text (the modal may be gone)."""
+        try:
+            self.wm.event_timer_remove(self.timer)
+        except (ReferenceError, RuntimeError, ValueError):
+            pass
+        try:
+            if self.workspace is not None:
+                self.workspace.status_text_set(None)
+        except (ReferenceError, RuntimeError, AttributeError):
+            pass
+
+
+#: uid -> the _ModalRun of the object's one modal Grow. A press of Grow while
+#: one is registered pauses it or takes the pause back; it never starts a
+#: second run on the object.
+_modal_runs = {}
+
+
+def live_run(uid):
+    """The object's modal run, if its modal is alive (it runs at least every
+    timer interval; one that has not for a long while was dropped by Blender,
+    e.g. with the window it ran in)."""
+    run = _modal_runs.get(uid)
+    if run is not None and time.perf_counter() - run.seen > 30.0:
+        _modal_runs.pop(uid, None)
+        run.end()
+        run = None
+    return run
+
+
+def end_all_runs():
+    """Ends every modal run's timer (file load, add-on disabled): their
+    modal handlers do not outlive it. Returns the uids that were running."""
+    uids = list(_modal_runs)
+    for run in _modal_runs.values():
+        run.end()
+    _modal_runs.clear()
+    return uids
+
+
 class VELOGROW_OT_grow(_Guarded, bpy.types.Operator):
     """Grow the active growth object live (Esc or right-click stops)"""
     bl_idname = "velogrow.grow"
@@ -199,17 +247,19 @@ class VELOGROW_OT_grow(_Guarded, bpy.types.Operator):
 
     interval: FloatProperty(name="Timer Interval", default=1.0 / 60.0, min=0.001)
 
-    _timer = None
+    _run = None
+    _uid = ""
     _obj_name = ""
 
     def run(self, context):
         # Background mode has no modal operators: run one batch.
-        obj = active_growth(context)
+        obj = active_growth(context, self)
         tick_mod.begin_run(obj)
         rep = tick_mod.tick(obj, wait=True)
         tick_mod.end_run(obj)
         bridge.save_state(obj, bridge.session_for(obj))
-        self.report({'INFO'}, f"{rep.steps} steps, {rep.points:,} points")
+        self.report({'INFO'}, f"{rep.steps} steps, {rep.points:,} points" +
+                    (f"; {rep.message}" if rep.state == 'STOPPED' else ""))
         return {'FINISHED'}
 
     def invoke(self, context, event):
@@ -217,39 +267,58 @@ class VELOGROW_OT_grow(_Guarded, bpy.types.Operator):
             self.report({'ERROR'}, native.error)
             return {'CANCELLED'}
         try:
-            obj = active_growth(context)
-        except SessionError as exc:
+            check_inputs(self)
+            obj = active_growth(context, self)
+            bridge.session_for(obj)  # a duplicate gets its own uid here
+        except user_errors() as exc:
             self.report({'ERROR'}, message(exc))
             return {'CANCELLED'}
-        if obj.velogrow.running:  # the button toggles: a second press pauses
-            obj.velogrow.running = False
+        props = obj.velogrow
+        if live_run(props.uid) is not None:
+            # The button toggles: a press pauses the run, a press before the
+            # run took the pause (within one timer interval) keeps it going.
+            props.running = not props.running
+            return {'CANCELLED'}
+        if props.running:  # left over (a file saved during a run): nothing runs
+            props.running = False
             return {'CANCELLED'}
         try:
             tick_mod.begin_run(obj)
         except user_errors() as exc:
             self.report({'ERROR'}, message(exc))
             return {'CANCELLED'}
-        obj.velogrow.running = True
-        obj.velogrow.status = ""
-        self._obj_name = obj.name
+        props.running = True
+        props.status = ""
+        self._uid, self._obj_name = props.uid, obj.name
         wm = context.window_manager
-        self._timer = wm.event_timer_add(self.interval, window=context.window)
+        self._run = _ModalRun(wm, wm.event_timer_add(self.interval, window=context.window),
+                              context.workspace)
+        _modal_runs[self._uid] = self._run
         wm.modal_handler_add(self)
         return {'RUNNING_MODAL'}
 
+    def _object(self):
+        """The run's object, followed by its uid (a rename keeps the run)."""
+        obj = bridge.object_for_uid(self._uid, self._obj_name)
+        if obj is not None:
+            self._obj_name = obj.name
+        return obj
+
     def _finish(self, context, obj, text=""):
-        context.window_manager.event_timer_remove(self._timer)
-        if context.workspace is not None:
-            context.workspace.status_text_set(None)
+        if _modal_runs.get(self._uid) is self._run:
+            del _modal_runs[self._uid]
+        self._run.end()
         if obj is None:
+            bridge.drop_orphan_sessions()  # the object was deleted: its session goes
             return {'CANCELLED'}
         obj.velogrow.running = False
         tick_mod.end_run(obj)
         try:
             sess = bridge.session_for(obj)
             sess.stop()
-            bridge.stream(obj, sess)
             bridge.save_state(obj, sess)  # the stopped run is one undo step
+            if obj.mode == 'OBJECT':  # Edit Mode shows its own mesh; the next stream updates
+                bridge.stream(obj, sess)
         except user_errors() as exc:
             text = message(exc)
             self.report({'ERROR'}, text)
@@ -261,13 +330,21 @@ class VELOGROW_OT_grow(_Guarded, bpy.types.Operator):
         return {'FINISHED'}
 
     def modal(self, context, event):
-        obj = bpy.data.objects.get(self._obj_name)
-        if obj is None or not bridge.is_growth(obj):
+        if _modal_runs.get(self._uid) is not self._run:
+            # The run was ended from outside (file load, the add-on disabled).
+            self._run.end()
+            return {'CANCELLED'}
+        self._run.seen = time.perf_counter()
+        obj = self._object()
+        if obj is None:
             return self._finish(context, None)
         if event.type in {'ESC', 'RIGHTMOUSE'} and event.value == 'PRESS':
             return self._finish(context, obj, "stopped")
         if not obj.velogrow.running:
             return self._finish(context, obj, "paused")
+        if obj.mode != 'OBJECT':
+            return self._finish(context, obj, f"stopped: '{obj.name}' entered "
+                                f"{obj.mode.replace('_', ' ').title()} Mode")
         if event.type != 'TIMER':
             return {'PASS_THROUGH'}
         try:

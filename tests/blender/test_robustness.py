@@ -283,6 +283,25 @@ def test_an_operator_failing_half_way_leaves_the_session_as_it_was(clean_scene, 
 # --- the add-on's life cycle -------------------------------------------------------------
 
 
+def test_disabling_the_add_on_stores_the_growth_of_every_session(clean_scene, addon):
+    obj, sess = growth(addon, "SPHERE", size=2.0, spacing=0.2)
+    bpy.ops.velogrow.inflate(speed=1.0)
+    sess.step(3)  # grown but not yet stored, as during a run
+    obj.velogrow.running = True
+    grown = sess.surface.to_bytes()
+    name, module = obj.name, addon.__name__
+    assert addon.bridge.stored_state(obj) != grown
+    try:
+        bpy.ops.preferences.addon_disable(module=module)
+        assert not addon.bridge._sessions
+    finally:
+        bpy.ops.preferences.addon_enable(module=module)
+    obj = bpy.data.objects[name]
+    assert not obj.velogrow.running
+    assert addon.bridge.stored_state(obj) == grown
+    assert addon.bridge.session_for(obj).surface.to_bytes() == grown
+
+
 def test_the_session_of_a_deleted_object_is_closed(clean_scene, addon):
     obj, sess = growth(addon, "SPHERE", size=2.0, spacing=0.2)
     keep, _ = growth(addon, "DISC", size=2.0, spacing=0.2)
