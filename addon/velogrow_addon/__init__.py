@@ -28,6 +28,11 @@ _CLASSES = (preferences.CLASSES + operators_growth.CLASSES + operators_shape.CLA
 
 
 def register():
+    # Idempotent: a register after a partial or repeated one (Blender re-runs
+    # unregister and register when enabling an add-on it thinks enabled)
+    # first takes down what is left.
+    if any(c.is_registered for c in _CLASSES) or hasattr(bpy.types.Object, "velogrow"):
+        unregister()
     properties.register()
     for c in _CLASSES:
         bpy.utils.register_class(c)
@@ -36,8 +41,10 @@ def register():
 
 
 def unregister():
+    # Idempotent: each part undoes only what is registered.
     handlers.unregister()
     tools.unregister_tools()
     for c in reversed(_CLASSES):
-        bpy.utils.unregister_class(c)
+        if c.is_registered:
+            bpy.utils.unregister_class(c)
     properties.unregister()

@@ -181,13 +181,16 @@ CLASSES = (VELOGROW_PG_object, VELOGROW_PG_recipe_param, VELOGROW_PG_settings)
 
 def register():
     for c in CLASSES:
-        bpy.utils.register_class(c)
+        if not c.is_registered:
+            bpy.utils.register_class(c)
     bpy.types.Object.velogrow = PointerProperty(type=VELOGROW_PG_object)
     bpy.types.Scene.velogrow = PointerProperty(type=VELOGROW_PG_settings)
 
 
 def unregister():
-    del bpy.types.Scene.velogrow
-    del bpy.types.Object.velogrow
+    for owner in (bpy.types.Scene, bpy.types.Object):
+        if hasattr(owner, "velogrow"):
+            del owner.velogrow
     for c in reversed(CLASSES):
-        bpy.utils.unregister_class(c)
+        if c.is_registered:
+            bpy.utils.unregister_class(c)

@@ -661,8 +661,14 @@ _HANDLERS = ("undo_post", "redo_post", "load_post")
 
 def register_tools():
     global _draw_handle
+    if _keymaps or any(hasattr(tool, "_bl_tool") for tool in TOOLS):
+        unregister_tools()  # idempotent: a second register replaces the first
     for name in _HANDLERS:
-        getattr(bpy.app.handlers, name).append(_continue_branches)
+        lst = getattr(bpy.app.handlers, name)
+        for h in [h for h in lst if getattr(h, "__name__", "") == _continue_branches.__name__
+                  and getattr(h, "__module__", "") == __name__]:
+            lst.remove(h)
+        lst.append(_continue_branches)
     bpy.types.Scene.velogrow_tools = PointerProperty(type=VELOGROW_PG_tools)
     first = True
     for tool in TOOLS:
@@ -685,8 +691,9 @@ def unregister_tools():
     global _draw_handle
     for name in _HANDLERS:
         lst = getattr(bpy.app.handlers, name)
-        if _continue_branches in lst:
-            lst.remove(_continue_branches)
+        for h in [h for h in lst if getattr(h, "__name__", "") == _continue_branches.__name__
+                  and getattr(h, "__module__", "") == __name__]:
+            lst.remove(h)
     if _draw_handle is not None:
         bpy.types.SpaceView3D.draw_handler_remove(_draw_handle, 'WINDOW')
         _draw_handle = None
@@ -697,10 +704,13 @@ def unregister_tools():
             pass
     _keymaps.clear()
     for tool in reversed(TOOLS):
+        if not hasattr(tool, "_bl_tool"):
+            continue  # not registered (unregister runs twice when re-enabling)
         try:
             bpy.utils.unregister_tool(tool)
-        except (ValueError, RuntimeError, KeyError):
-            pass
+        except Exception:  # bpy.utils raises plain Exception: "Unable to remove"
+            if hasattr(tool, "_bl_tool"):
+                del tool._bl_tool
     _hover.clear()
     if hasattr(bpy.types.Scene, "velogrow_tools"):
         del bpy.types.Scene.velogrow_tools

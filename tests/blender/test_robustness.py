@@ -302,6 +302,27 @@ def test_disabling_the_add_on_stores_the_growth_of_every_session(clean_scene, ad
     assert addon.bridge.session_for(obj).surface.to_bytes() == grown
 
 
+def test_register_and_unregister_are_idempotent(clean_scene, addon):
+    obj, sess = growth(addon, "SPHERE", size=2.0, spacing=0.2)
+    name, module = obj.name, addon.__name__
+    m = sys.modules[module]
+    try:
+        m.unregister()
+        m.unregister()  # Blender unregisters again when re-enabling a module it thinks enabled
+    finally:
+        assert bpy.ops.preferences.addon_enable(module=module) == {'FINISHED'}
+    assert hasattr(bpy.ops.velogrow, "thorn") and hasattr(bpy.types.Object, "velogrow")
+    m.register()  # twice: replaces the first
+    tools = [t for t in m.tools.TOOLS if hasattr(t, "_bl_tool")]
+    assert len(tools) == len(m.tools.TOOLS)
+    for hname in ("load_pre", "save_pre", "undo_post", "depsgraph_update_post"):
+        ours = [h.__name__ for h in getattr(bpy.app.handlers, hname)
+                if getattr(h, "__module__", "").startswith(module)]
+        assert ours and len(ours) == len(set(ours)), (hname, ours)
+    bpy.context.view_layer.objects.active = bpy.data.objects[name]
+    assert bpy.ops.velogrow.step() == {'FINISHED'}
+
+
 def test_the_session_of_a_deleted_object_is_closed(clean_scene, addon):
     obj, sess = growth(addon, "SPHERE", size=2.0, spacing=0.2)
     keep, _ = growth(addon, "DISC", size=2.0, spacing=0.2)
