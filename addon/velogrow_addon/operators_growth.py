@@ -192,10 +192,11 @@ def budget_message(obj, s):
 
 
 class _ModalRun:
-    """One object's modal Grow: its timer, and when its modal last ran."""
+    """One object's modal Grow or Step: its timer, and when its modal last ran."""
 
-    def __init__(self, wm, timer, workspace):
+    def __init__(self, wm, timer, workspace, kind="GROW"):
         self.wm, self.timer, self.workspace = wm, timer, workspace
+        self.kind = kind
         self.seen = time.perf_counter()
 
     def end(self):
@@ -211,9 +212,9 @@ class _ModalRun:
             pass
 
 
-#: uid -> the _ModalRun of the object's one modal Grow. A press of Grow while
-#: one is registered pauses it or takes the pause back; it never starts a
-#: second run on the object.
+#: uid -> the _ModalRun of the object's one modal Grow (or Step). A press of
+#: Grow while one is registered pauses it or takes the pause back; it never
+#: starts a second run on the object.
 _modal_runs = {}
 
 
@@ -274,7 +275,11 @@ class VELOGROW_OT_grow(_Guarded, bpy.types.Operator):
             self.report({'ERROR'}, message(exc))
             return {'CANCELLED'}
         props = obj.velogrow
-        if live_run(props.uid) is not None:
+        run = live_run(props.uid)
+        if run is not None and run.kind == "STEP":
+            self.report({'ERROR'}, f"'{obj.name}' is stepping; wait for the Step or press Esc")
+            return {'CANCELLED'}
+        if run is not None:
             # The button toggles: a press pauses the run, a press before the
             # run took the pause (within one timer interval) keeps it going.
             props.running = not props.running
@@ -360,12 +365,112 @@ class VELOGROW_OT_grow(_Guarded, bpy.types.Operator):
 
 
 class VELOGROW_OT_step(_Guarded, bpy.types.Operator):
-    """Advance the active growth object by a number of steps"""
+    """Advance the active growth object by a number of steps (Esc stops a long Step)"""
     bl_idname = "velogrow.step"
     bl_label = "Step"
     bl_options = {'REGISTER', 'UNDO'}
 
     count: IntProperty(name="Steps", default=1, min=1, max=100000)
+
+    #: Seconds of stepping between two looks at the UI (Esc, a redraw).
+    BATCH_S = 0.1
+
+    _run = None
+    _uid = ""
+    _obj_name = ""
+    _steps0 = 0
+
+    def invoke(self, context, event):
+        # From the UI, several steps run in the worker in short batches while
+        # Blender stays responsive; Esc stops them, keeping what was grown.
+        if self.count <= 1 or context.window is None:
+            return self.execute(context)
+        if native.load() is None:
+            self.report({'ERROR'}, native.error)
+            return {'CANCELLED'}
+        try:
+            check_inputs(self)
+            obj = active_growth(context, self)
+            sess = bridge.session_for(obj)
+            if live_run(obj.velogrow.uid) is not None:
+                raise SessionError(f"'{obj.name}' is growing; pause it first")
+            sess.wait()
+            self._steps0 = sess.surface.steps_done
+            sess.start(self.count, self.BATCH_S, obj.velogrow.max_points)
+        except user_errors() as exc:
+            self.report({'ERROR'}, message(exc))
+            return {'CANCELLED'}
+        self._uid, self._obj_name = obj.velogrow.uid, obj.name
+        self._t0 = time.perf_counter()
+        wm = context.window_manager
+        self._run = _ModalRun(wm, wm.event_timer_add(1.0 / 30.0, window=context.window),
+                              context.workspace, kind="STEP")
+        _modal_runs[self._uid] = self._run
+        wm.modal_handler_add(self)
+        return {'RUNNING_MODAL'}
+
+    def _end(self, context, obj, why=""):
+        if _modal_runs.get(self._uid) is self._run:
+            del _modal_runs[self._uid]
+        self._run.end()
+        if obj is None:
+            bridge.drop_orphan_sessions()
+            return {'CANCELLED'}
+        try:
+            sess = bridge.session_for(obj)
+            sess.stop()
+            s = sess.surface
+            bridge.save_state(obj, sess)
+            if obj.mode == 'OBJECT':
+                bridge.stream(obj, sess)
+        except user_errors() as exc:
+            self.report({'ERROR'}, message(exc))
+            return {'FINISHED'}  # what was stored before the failed batch stays
+        done = s.steps_done - self._steps0
+        if sess.over_budget:
+            why = budget_message(obj, s)
+        text = (f"{done} steps in {time.perf_counter() - self._t0:.2f} s; "
+                f"{s.num_points:,} points, t = {s.time:.1f} s")
+        if why:
+            text = f"stopped after {done} of {self.count} steps: {why}; {text}"
+        obj.velogrow.status = text if why else ""
+        self.report({'INFO'}, text)
+        return {'FINISHED'}
+
+    def modal(self, context, event):
+        if _modal_runs.get(self._uid) is not self._run:
+            self._run.end()  # ended from outside (file load, the add-on disabled)
+            return {'CANCELLED'}
+        self._run.seen = time.perf_counter()
+        obj = bridge.object_for_uid(self._uid, self._obj_name)
+        if obj is None:
+            return self._end(context, None)
+        self._obj_name = obj.name
+        if event.type == 'ESC' and event.value == 'PRESS':
+            return self._end(context, obj, "Esc pressed")
+        if obj.mode != 'OBJECT':
+            return self._end(context, obj, f"'{obj.name}' entered "
+                             f"{obj.mode.replace('_', ' ').title()} Mode")
+        if event.type != 'TIMER':
+            return {'PASS_THROUGH'}
+        try:
+            sess = bridge.session_for(obj)
+            if sess.busy:
+                return {'PASS_THROUGH'}
+            sess.collect()
+            s = sess.surface
+            done = s.steps_done - self._steps0
+            if done >= self.count or sess.over_budget or sess.recipe_finished:
+                return self._end(context, obj)
+            bridge.stream(obj, sess)
+            sess.start(self.count - done, self.BATCH_S, obj.velogrow.max_points)
+        except Exception as exc:  # a Step never ends in a traceback
+            return self._end(context, obj, message(exc))
+        if context.workspace is not None:
+            context.workspace.status_text_set(
+                f"velogrow  {obj.name}: step {done:,} of {self.count:,}, {s.num_points:,} "
+                "points  |  Esc: stop")
+        return {'PASS_THROUGH'}
 
     def run(self, context):
         obj = active_growth(context, self)

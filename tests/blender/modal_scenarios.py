@@ -1,7 +1,7 @@
 """Odd things happening to a modal Grow in a real Blender window (run by
 test_modal.py under Xvfb, one scenario per Blender): the object renamed,
 switched to Edit Mode, the add-on disabled, Grow pressed again within one
-timer interval. Writes what it saw to $VELOGROW_MODAL_RESULT as JSON.
+timer interval; and a long Step stopped with Esc. Writes what it saw to $VELOGROW_MODAL_RESULT as JSON.
 
     blender --factory-startup --python modal_scenarios.py  (VELOGROW_MODAL_SCENARIO=rename)
 """
@@ -48,7 +48,8 @@ def stored_steps(obj):
 bpy.ops.velogrow.new_growth(seed='SPHERE', size=2.0, spacing=0.1)
 obj = bpy.context.active_object
 bpy.ops.velogrow.inflate(speed=1.0)
-result["invoke"] = grow()
+if scenario != "step":  # the Step starts from a timer, once the window is up
+    result["invoke"] = grow()
 uid = obj.velogrow.uid
 ops_mod = sys.modules[MODULE + ".operators_growth"]
 steps = []  # (seconds after the previous, function): run one after the other
@@ -185,6 +186,42 @@ elif scenario == "twice":
     @then(1.0)
     def check_still():
         result["steps_paused_later"] = live_steps()
+
+elif scenario == "step":
+    # Needs --enable-event-simulate (the Esc key). Started after the splash
+    # screen opened: a modal started before it gets no Esc press (the splash
+    # takes it, as it would a user's).
+    @then(0.5)
+    def step():
+        with override():
+            result["invoke"] = sorted(bpy.ops.velogrow.step('INVOKE_DEFAULT', count=100000))
+
+    @then(1.5)
+    def stepping():
+        result["runs_stepping"] = [r.kind for r in ops_mod._modal_runs.values()]
+        try:
+            result["grow_while_stepping"] = grow()
+        except RuntimeError as exc:  # the operator's error report
+            result["grow_while_stepping"] = str(exc)
+
+    @then(0.3)
+    def esc():
+        win = bpy.context.window_manager.windows[0]
+        win.event_simulate(type='MOUSEMOVE', value='NOTHING', x=400, y=400)  # into the window
+        win.event_simulate(type='ESC', value='PRESS')
+        win.event_simulate(type='ESC', value='RELEASE')
+
+    @then(1.0)
+    def check():
+        result["runs"] = len(ops_mod._modal_runs)
+        result["status"] = obj.velogrow.status
+        result["live_steps"] = live_steps()
+        result["stored_steps"] = stored_steps(obj)
+        result["streamed"] = len(obj.data.vertices) == addon.bridge.session_for(obj).surface.num_points
+
+    @then(1.0)
+    def still():
+        result["live_steps_later"] = live_steps()
 
 else:
     result["error"] = f"unknown scenario {scenario!r}"

@@ -29,11 +29,11 @@ def test_modal_grow_streams_keeps_the_ui_responsive_and_pauses(tmp_path):
     assert r["busy_seen"] > 0
 
 
-def scenario(tmp_path, name):
+def scenario(tmp_path, name, *flags):
     out = tmp_path / f"{name}.json"
     env = dict(os.environ, VELOGROW_MODAL_RESULT=str(out), VELOGROW_MODAL_SCENARIO=name)
     proc = subprocess.run([sys.executable if "blender" in sys.executable else "blender",
-                           "--factory-startup", "--python",
+                           "--factory-startup", *flags, "--python",
                            os.path.join(HERE, "modal_scenarios.py")],
                           env=env, capture_output=True, text=True, timeout=180)
     assert out.exists(), proc.stdout[-2000:] + proc.stderr[-2000:]
@@ -84,3 +84,14 @@ def test_grow_pause_grow_within_one_interval_is_one_run(tmp_path):
     assert r["modal_instances"] == 1, r
     assert not r["running"] and r["status"] == "paused" and r["runs"] == 0, r
     assert r["steps_paused_later"] == r["steps_paused"]  # nothing steps after the pause
+
+
+@pytest.mark.window
+def test_a_long_step_runs_in_the_background_and_esc_stops_it(tmp_path):
+    r = scenario(tmp_path, "step", "--enable-event-simulate")
+    assert r["runs_stepping"] == ["STEP"], r  # the timers above ran during the Step
+    assert "is stepping; wait for the Step or press Esc" in r["grow_while_stepping"], r
+    assert r["runs"] == 0 and "stopped after" in r["status"], r
+    assert 0 < r["live_steps"] < 100000
+    assert r["stored_steps"] == r["live_steps"] == r["live_steps_later"], r
+    assert r["streamed"]
