@@ -78,7 +78,8 @@ def check_inputs(op):
             raise SessionError(f"{prop.name} must be {kind} number, got {shown}")
         bound = limits.get(prop.identifier)
         if bound is None:
-            bound = (MAX_WORLD if prop.subtype in {'XYZ', 'TRANSLATION'} else
+            world = prop.unit == 'LENGTH' or prop.subtype in {'XYZ', 'XYZ_LENGTH', 'TRANSLATION'}
+            bound = (MAX_WORLD if world else
                      MAX_SPEED if prop.identifier in SPEEDS else MAX_VALUE)
         if max(abs(v) for v in values) > bound:
             raise SessionError(f"{prop.name} {shown} is too large; use a value between "

@@ -155,6 +155,15 @@ def test_non_finite_or_absurd_values_are_refused_before_touching_the_session(
     assert np.all(np.isfinite(sess.surface.positions))
 
 
+def test_world_locations_may_be_far_but_not_absurd(clean_scene, addon):
+    obj, sess = growth(addon, "SPHERE", size=2.0, spacing=0.2)
+    obj.location = (5e4, 0.0, 0.0)  # a large scene: 50 km out
+    bpy.context.view_layer.update()
+    assert bpy.ops.velogrow.gaussian(location=(5e4 + 1.0, 0.0, 0.0)) == {'FINISHED'}
+    with pytest.raises(RuntimeError, match="Location .* too large"):
+        bpy.ops.velogrow.gaussian(location=(1e30, 0.0, 0.0))
+
+
 def test_speed_colours_survive_huge_and_non_finite_speeds(clean_scene, addon):
     obj, sess = growth(addon, "SPHERE", size=2.0, spacing=0.2)
     s = sess.surface
