@@ -82,8 +82,9 @@ def check_inputs(op):
             bound = (MAX_WORLD if world else
                      MAX_SPEED if prop.identifier in SPEEDS else MAX_VALUE)
         if max(abs(v) for v in values) > bound:
-            raise SessionError(f"{prop.name} {shown} is too large; use a value between "
-                               f"{-bound:g} and {bound:g}")
+            allowed = (f"at most {bound:g}" if prop.hard_min >= 0.0 else
+                       f"between {-bound:g} and {bound:g}")
+            raise SessionError(f"{prop.name} {shown} is too large; use a value {allowed}")
 
 
 class _Guarded:

@@ -126,14 +126,15 @@ def test_bake_sequence_stops_at_the_point_budget(clean_scene, addon, capfd):
 
 
 @pytest.mark.parametrize("op, kw, pattern", [
-    ("inflate", {"speed": -1e30}, "Speed .* too large"),
+    ("inflate", {"speed": -1e30}, "Speed .* too large; use a value between -100 and 100"),
     # Blender 3.4 clamps an infinite float to FLT_MAX, 4.5 keeps it.
     ("inflate", {"speed": float("inf")}, "Speed (must be a finite number|.* too large)"),
     ("inflate", {"speed": float("nan")}, "Speed must be a finite number"),
     ("pull", {"speed": 1.0, "direction": (float("nan"), 0.0, 1.0)}, "Axis must be a finite"),
     ("pull", {"speed": 1.0, "direction": (1e30, 0.0, 1.0)}, "Axis .* too large"),
     ("gravity", {"strength": float("inf")}, "Strength (must be a finite number|.* too large)"),
-    ("thorn", {"location": (1.0, 0.0, 0.0), "scale": 1e30}, "Scale .* too large"),
+    ("thorn", {"location": (1.0, 0.0, 0.0), "scale": 1e30}, "Scale .* too large; use a value "
+     "at most 100$"),
     ("gaussian", {"location": (float("nan"), 0.0, 0.0)}, "Location must be a finite"),
     ("branch_net", {"location": (1.0, 0.0, 0.0), "radius": float("nan")},
      "Radius must be a positive finite number"),
