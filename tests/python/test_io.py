@@ -555,3 +555,17 @@ def test_a_path_with_a_nul_character_is_refused_and_writes_nothing(tmp_path, wha
 def test_loading_a_device_is_refused_rather_than_read_forever():
     with pytest.raises(vg.FileIOError, match="not a regular file"):
         vg.Surface.load("/dev/zero")
+
+
+@pytest.mark.parametrize("steps, ok", [(2 ** 53, True), (2 ** 53 + 1, False), (2 ** 63 - 1, False)])
+def test_a_step_count_past_two_to_the_53_is_a_format_error(steps, ok):
+    # 2^63 - 1 loaded, and the next step overflowed the counter (UBSan).
+    s = vg.Surface.sphere(1.0)
+    data = bytearray(s.to_bytes())
+    data[57:65] = steps.to_bytes(8, "little")  # i64 steps_done (binary_format.hpp)
+    data = _with_fixed_checksum(bytes(data))
+    if ok:
+        assert vg.Surface.from_bytes(data).steps_done == steps
+    else:
+        with pytest.raises(vg.FileFormatError, match="steps_done"):
+            vg.Surface.from_bytes(data)

@@ -76,6 +76,11 @@ std::string find_state_defect(const Surface &s) {
     return "time = " + num(s.time()) + " is not finite";
   if (s.steps_done() < 0)
     return "steps_done = " + std::to_string(s.steps_done()) + " is negative";
+  // Far more than any growth takes, and room to count on (2^63 - 1 overflowed
+  // on the next step).
+  if (s.steps_done() > kMaxStepsDone)
+    return "steps_done = " + std::to_string(s.steps_done()) + " is more than " +
+           std::to_string(kMaxStepsDone);
   if (s.initial_components() < 0)
     return "initial_components = " + std::to_string(s.initial_components()) + " is negative";
   if (s.appended_since_reorder() < 0)

@@ -2,6 +2,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <span>
 #include <string>
 #include <vector>
@@ -95,8 +96,12 @@ StepStats Surface::step(int n) {
   if (!work_)
     work_ = std::make_unique<StepWorkspace>();
   StepStats total;
-  for (int k = 0; k < n; ++k)
+  for (int k = 0; k < n; ++k) {
+    if (steps_ == std::numeric_limits<int64_t>::max())
+      throw InvalidInput("the surface has done " + std::to_string(steps_) +
+                         " steps, the most it can count");
     total += work_->advance(*this);
+  }
   return total;
 }
 

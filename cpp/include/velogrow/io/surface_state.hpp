@@ -12,9 +12,12 @@
 
 namespace velogrow {
 
+/// Most steps a stored surface may have done (2^53: exact as a double).
+inline constexpr int64_t kMaxStepsDone = int64_t{1} << 53;
+
 /// Describes the first defect of s's state, or returns "" when it is sound.
-/// Checks: valid Params; finite time; steps_done, initial_components and
-/// appended_since_reorder >= 0; attribute arrays of num_points() entries; no
+/// Checks: valid Params; finite time; steps_done in [0, kMaxStepsDone];
+/// initial_components and appended_since_reorder >= 0; attribute arrays of num_points() entries; no
 /// dead point; finite positions, normals, velocities, colors and uvs;
 /// normals of unit length (within kUnitNormalTolerance);
 /// valences in [2, kMaxValence] on the boundary and [3, kMaxValence] inside;
