@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <set>
 #include <random>
 #include <string>
@@ -634,4 +635,29 @@ TEST(Resample, NoFuseClosesAFlatCycleOfThreeEdges) {
   EXPECT_EQ(collapse_edge(s, 53, 62, 1.5f), CollapseVeto::Fold);
   for (float f : open_cycle_flatness(s))
     EXPECT_GT(f, 0.01f);
+}
+
+TEST(Resample, HugeFiniteAttributesStayFiniteThroughSplitsAndFuses) {
+  // A uv or channel value near FLT_MAX (read from a file, say) must not be
+  // averaged to inf when an edge splits or fuses.
+  Surface s = icosphere(4.0f, 3);
+  resample_to_density(s);
+  for (int32_t i = 0; i < s.num_points(); ++i)
+    s.velocities()[i] = s.normals()[i] * 3.0f;
+  auto &ch = s.float_channel("w");
+  for (int32_t i = 0; i < s.num_points(); ++i) {
+    s.uvs()[i] = {3e38f, -3e38f};
+    ch[i] = 3e38f;
+  }
+  const int32_t n = s.num_points();
+  s.step(10);
+  ASSERT_GT(s.num_points(), n);
+  for (int32_t i = 0; i < s.num_points(); ++i) {
+    ASSERT_EQ(s.uvs()[i].x, 3e38f) << i;
+    ASSERT_EQ(s.uvs()[i].y, -3e38f) << i;
+    ASSERT_EQ(s.float_channel("w")[i], 3e38f) << i;
+  }
+  const std::string path = ::testing::TempDir() + "huge_attributes.vgs";
+  EXPECT_NO_THROW(save_surface(s, path));
+  std::remove(path.c_str());
 }

@@ -20,6 +20,12 @@ glm::vec3 safe_normalize(const glm::vec3 &v, const glm::vec3 &fallback) {
   const float l = glm::length(v);
   return l > 1e-20f && std::isfinite(l) ? v / l : fallback;
 }
+// Halves before adding: (a + b) / 2 overflows to inf for finite values past
+// half of FLT_MAX (a uv of 3e38 read from a file made the surface
+// unsavable). Halving is exact, so elsewhere the result is the same.
+template <class T> T midpoint(const T &a, const T &b) {
+  return 0.5f * a + 0.5f * b;
+}
 } // namespace
 
 void Params::validate() const {
@@ -235,13 +241,13 @@ int Surface::count_components() const {
 int32_t Surface::append_interpolated(int32_t a, int32_t b) {
   const auto m = static_cast<int32_t>(pos_.size());
   resize_points(pos_.size() + 1);
-  pos_[m] = 0.5f * (pos_[a] + pos_[b]);
-  vel_[m] = 0.5f * (vel_[a] + vel_[b]);
-  col_[m] = 0.5f * (col_[a] + col_[b]);
-  uv_[m] = 0.5f * (uv_[a] + uv_[b]);
+  pos_[m] = midpoint(pos_[a], pos_[b]);
+  vel_[m] = midpoint(vel_[a], vel_[b]);
+  col_[m] = midpoint(col_[a], col_[b]);
+  uv_[m] = midpoint(uv_[a], uv_[b]);
   nrm_[m] = safe_normalize(nrm_[a] + nrm_[b], nrm_[a]);
   for (auto &[name, ch] : fch_)
-    ch[m] = 0.5f * (ch[a] + ch[b]);
+    ch[m] = midpoint(ch[a], ch[b]);
   for (auto &[name, ch] : ich_)
     ch[m] = std::max(ch[a], ch[b]);
   ++appended_;
@@ -249,12 +255,12 @@ int32_t Surface::append_interpolated(int32_t a, int32_t b) {
 }
 
 void Surface::merge_attributes(int32_t keep, int32_t other) {
-  vel_[keep] = 0.5f * (vel_[keep] + vel_[other]);
-  col_[keep] = 0.5f * (col_[keep] + col_[other]);
-  uv_[keep] = 0.5f * (uv_[keep] + uv_[other]);
+  vel_[keep] = midpoint(vel_[keep], vel_[other]);
+  col_[keep] = midpoint(col_[keep], col_[other]);
+  uv_[keep] = midpoint(uv_[keep], uv_[other]);
   nrm_[keep] = safe_normalize(nrm_[keep] + nrm_[other], nrm_[keep]);
   for (auto &[name, ch] : fch_)
-    ch[keep] = 0.5f * (ch[keep] + ch[other]);
+    ch[keep] = midpoint(ch[keep], ch[other]);
   for (auto &[name, ch] : ich_)
     ch[keep] = std::max(ch[keep], ch[other]);
 }
