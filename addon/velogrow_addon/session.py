@@ -42,20 +42,32 @@ class FreeGrowth:
         t0 = time.perf_counter()
         done = 0
         self.over_budget = False  # a raised budget lets a stopped growth go on
+        vg = native.load()
         while done < n and not stop.is_set():
-            # Near the point budget, keep a copy: a step that would exceed it
-            # is undone and the batch ends (the tick then reports the budget).
-            backup = None
-            if max_points and 2 * self.surface.num_points > max_points:
-                backup = self.surface.copy()
             if step is None:
-                self.surface.step()
+                # The core refuses a step past the budget before it starts (or
+                # undoes one that passes it as it runs), and undoes a long step
+                # when Stop is pressed (st.steps == 0): nothing to copy here.
+                try:
+                    st = self.surface.step(1, max_points=min(max_points or vg.MAX_POINTS,
+                                                             vg.MAX_POINTS),
+                                           stop=stop.is_set)
+                except vg.PointLimitError:
+                    self.over_budget = True
+                    break
+                if st.steps == 0:
+                    break
             else:
+                # A program's own step also changes velocities and nets before
+                # Surface.step: near the budget, keep a copy to undo it all.
+                backup = None
+                if max_points and 2 * self.surface.num_points > max_points:
+                    backup = self.surface.copy()
                 step(self.surface)
-            if backup is not None and self.surface.num_points > max_points:
-                self.surface = backup
-                self.over_budget = True
-                break
+                if backup is not None and self.surface.num_points > max_points:
+                    self.surface = backup
+                    self.over_budget = True
+                    break
             done += 1
             if budget_s is not None and time.perf_counter() - t0 > budget_s:
                 break

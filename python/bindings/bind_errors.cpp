@@ -3,6 +3,7 @@
 #include <cstring>
 
 #include "velogrow/core/errors.hpp"
+#include "velogrow/sim/growth_limit.hpp"
 
 namespace py = pybind11;
 
@@ -45,6 +46,8 @@ void bind_errors(py::module_ &m) {
   m.attr("VelogrowError") = base;
   make_error(m, "InvalidInputError", base, PyExc_ValueError,
              "A parameter, array or mesh is unusable (wrong shape, NaN, negative radius).");
+  make_error(m, "PointLimitError", m.attr("InvalidInputError"), PyExc_ValueError,
+             "A step would grow the surface past its max_points; nothing was changed.");
   make_error(m, "InvalidTypeError", base, PyExc_TypeError, "An array has the wrong dtype.");
   make_error(m, "FileFormatError", base, PyExc_ValueError,
              "A file is truncated, corrupted or not a velogrow file.");
@@ -55,6 +58,8 @@ void bind_errors(py::module_ &m) {
     try {
       if (p)
         std::rethrow_exception(p);
+    } catch (const PointLimitExceeded &e) {
+      raise("PointLimitError", e.what());
     } catch (const InvalidType &e) {
       raise("InvalidTypeError", e.what());
     } catch (const InvalidInput &e) {

@@ -9,6 +9,7 @@
 
 #include "claim.hpp"
 #include "common.hpp"
+#include "velogrow/sim/growth_limit.hpp"
 #include "velogrow/surface/check.hpp"
 #include "velogrow/surface/from_mesh.hpp"
 #include "velogrow/surface/primitives.hpp"
@@ -91,6 +92,8 @@ Surface surface_from_mesh(const py::handle &vertices, const py::handle &faces,
 } // namespace
 
 void bind_surface(py::module_ &m) {
+  // The largest max_points a step takes (and most points any surface has).
+  m.attr("MAX_POINTS") = kMaxPoints;
   py::class_<Surface> cls(m, "Surface", R"doc(
 A Volipoc surface: oriented points with velocity, color, uv and named
 channels, linked by volatile edges, evolving by its velocities.
@@ -333,27 +336,57 @@ loose parts are kept).)doc")
           "{name: dtype} of the named channels.")
       .def(
           "step",
-          [](Surface &s, int n) {
+          [](Surface &s, int n, int64_t max_points, py::object stop) {
             SurfaceClaim claim(s);
             if (n < 0)
               throw InvalidInput("step(n): n must be >= 0, got " + std::to_string(n));
+            if (!stop.is_none() && !PyCallable_Check(stop.ptr()))
+              throw InvalidType("step(stop=...): stop must be a callable returning a bool "
+                                "(e.g. threading.Event().is_set), got " +
+                                std::string(py::str(py::type::of(stop).attr("__name__"))));
+            StepLimits limits;
+            limits.max_points = max_points;
+            validate(limits);
+            // Polled (with the GIL) between the substeps of a long step, so
+            // Ctrl-C or `stop` undoes it rather than waiting for its end.
+            bool interrupted = false;
+            limits.stop = [&]() {
+              py::gil_scoped_acquire gil;
+              if (PyErr_CheckSignals() != 0) {
+                interrupted = true;
+                return true;
+              }
+              if (!stop.is_none() && py::bool_(stop()))
+                return true;
+              return false;
+            };
             // One step at a time, so Ctrl-C stops a long call between steps
             // (the steps taken are kept).
             StepStats total;
             for (int k = 0; k < n; ++k) {
+              StepStats one; // step(1) polls `stop` first
               {
                 py::gil_scoped_release release;
-                total += s.step(1);
+                one = s.step(1, limits);
               }
-              if (PyErr_CheckSignals() != 0)
-                throw py::error_already_set();
+              total += one;
+              if (one.steps == 0)
+                break; // stopped and undone
             }
+            if (interrupted)
+              throw py::error_already_set();
             return total;
           },
-          py::arg("n") = 1,
+          py::arg("n") = 1, py::arg("max_points") = kMaxPoints, py::arg("stop") = py::none(),
           "Advances n steps of dt (integrate with substeps, evolution control, resampling). "
-          "Returns StepStats. Ctrl-C (KeyboardInterrupt) stops between steps, keeping those "
-          "taken.")
+          "Returns StepStats (its `steps` counts the steps taken).\n\n"
+          "max_points: a step that would leave more points is refused with PointLimitError "
+          "and changes nothing (estimated before it starts; a step that may come close is "
+          "checked as it runs and undone).\n"
+          "stop: a callable polled between steps and between the substeps of a long step "
+          "(8 substeps or more); when it returns True, step() returns the steps completed "
+          "and undoes the one under way.\n"
+          "Ctrl-C (KeyboardInterrupt) stops the same way, keeping the steps completed.")
       .def(
           "check",
           [](const Surface &s) {

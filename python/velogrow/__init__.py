@@ -13,6 +13,7 @@ except ImportError as exc:  # pragma: no cover - exercised only on a broken inst
     ) from exc
 
 from ._core import (
+    MAX_POINTS,
     CheckReport,
     FileFormatError,
     FileIOError,
@@ -21,6 +22,7 @@ from ._core import (
     InvariantError,
     Mesh,
     Params,
+    PointLimitError,
     StepStats,
     Surface,
     VelogrowError,
@@ -32,6 +34,7 @@ from .petri import PetriNet  # noqa: E402
 __version__ = _core.__version__
 
 __all__ = [
+    "MAX_POINTS",
     "CheckReport",
     "FileFormatError",
     "FileIOError",
@@ -40,6 +43,7 @@ __all__ = [
     "InvariantError",
     "Mesh",
     "Params",
+    "PointLimitError",
     "StepStats",
     "Surface",
     "VelogrowError",

@@ -369,3 +369,42 @@ def test_a_linked_duplicate_gets_its_own_mesh_when_operated(clean_scene, addon, 
     # The original's mesh still shows the original's surface.
     np.testing.assert_array_equal(addon.bridge.streamed_positions(obj), sess.surface.positions)
     assert sess.surface.steps_done == 0 and dsess.surface.steps_done == 3
+
+
+def test_a_single_step_that_would_pass_the_budget_is_refused_before_it_runs(clean_scene, addon,
+                                                                           capfd):
+    # At speed 100 one step carries the sphere 10 m out: about 100 times its
+    # area. The core refuses it before it starts (a copy-and-undo would first
+    # grow it, which took minutes at larger budgets).
+    obj, sess = growth(addon, "SPHERE", size=2.0, spacing=0.2)
+    budget = 5 * sess.surface.num_points
+    obj.velogrow.max_points = budget
+    assert bpy.ops.velogrow.inflate(speed=100.0) == {'FINISHED'}
+    before = sess.surface.to_bytes()
+    assert bpy.ops.velogrow.step(count=1) == {'FINISHED'}
+    assert "point budget reached" in capfd.readouterr().out
+    assert sess.surface.steps_done == 0
+    assert sess.surface.to_bytes() == before
+    assert addon.bridge.stored_state(obj) == before
+
+
+def test_stop_undoes_a_long_step_under_way(clean_scene, addon):
+    # A step of many substeps runs on a kept copy; Stop (the session's stop
+    # event, set by Esc and the Stop button) undoes it instead of waiting.
+    obj, sess = growth(addon, "SPHERE", size=2.0, spacing=0.2)
+    assert bpy.ops.velogrow.inflate(speed=100.0) == {'FINISHED'}
+    s = sess.surface
+    assert s.copy().step().substeps >= 8
+    before = s.to_bytes()
+
+    class StopAfter:  # is_set() turns true at its third call: after the first substep
+        calls = 0
+
+        def is_set(self):
+            self.calls += 1
+            return self.calls >= 3
+
+    stop = StopAfter()
+    assert sess.program.advance(1, None, stop, addon.native.vg.MAX_POINTS) == 0
+    assert stop.calls == 3
+    assert sess.surface.to_bytes() == before

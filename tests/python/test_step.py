@@ -403,3 +403,93 @@ def test_step_stats_read_by_key_equal_the_attributes():
     assert st["steps"] == 3 and st["held_by"] == st.held_by and "fold" in st["held_by"]
     with pytest.raises(KeyError):
         st["nope"]
+
+
+def long_inflation(dt=1000.0):
+    """A sphere moving out by 1000 x its radius in one step (3,334 substeps)."""
+    s = vg.Surface.sphere(3.0)
+    p = s.params
+    p.dt = dt
+    s.params = p
+    s.velocities = s.normals.copy()
+    return s
+
+
+def test_a_step_past_max_points_is_refused_before_it_starts_and_changes_nothing():
+    s = long_inflation()
+    before = s.to_bytes()
+    with pytest.raises(vg.PointLimitError, match=r"would grow the surface from \d+ to about "
+                                                 r".* more than max_points \(2000000\)"):
+        s.step(max_points=2_000_000)
+    assert s.to_bytes() == before
+    # The error is an InvalidInputError (and so a ValueError) too.
+    assert issubclass(vg.PointLimitError, vg.InvalidInputError)
+    assert issubclass(vg.PointLimitError, ValueError)
+    # An ordinary step with room runs.
+    s = vg.Surface.sphere(3.0)
+    vg.ops.inflate(s, 1.0)
+    st = s.step(3, max_points=2 * s.num_points)
+    assert st.steps == 3 and s.steps_done == 3
+
+
+@pytest.mark.parametrize("bad, error", [(0, ValueError), (-1, ValueError),
+                                        (50_000_001, ValueError), ("many", TypeError)])
+def test_max_points_out_of_range_is_refused(bad, error):
+    s = vg.Surface.sphere(3.0)
+    with pytest.raises(error):
+        s.step(max_points=bad)
+    assert s.steps_done == 0
+
+
+def test_a_stop_callable_undoes_a_long_step_and_ends_the_call():
+    import threading
+    s = long_inflation()
+    before = s.to_bytes()
+    ev = threading.Event()
+    threading.Timer(0.3, ev.set).start()
+    st = s.step(5, stop=ev.is_set)
+    assert st.steps == 0
+    assert s.to_bytes() == before
+    # Between short steps: the steps completed are kept.
+    s = vg.Surface.sphere(3.0)
+    vg.ops.inflate(s, 1.0)
+    calls = []
+    st = s.step(10, stop=lambda: len(calls) >= 3 or calls.append(1))
+    assert st.steps == 3 and s.steps_done == 3
+    # A stop that raises: the step under way is undone and the error passes.
+    s = long_inflation()
+
+    def failing(n=[0]):
+        n[0] += 1
+        if n[0] == 4:
+            raise RuntimeError("stop failed")
+        return False
+
+    with pytest.raises(RuntimeError, match="stop failed"):
+        s.step(stop=failing)
+    assert s.to_bytes() == before
+    with pytest.raises(TypeError, match="stop must be a callable .* got int"):
+        s.step(stop=3)
+
+
+def test_ctrl_c_undoes_a_long_step_under_way():
+    code = textwrap.dedent("""
+        import os, signal, threading
+        import velogrow as vg
+        s = vg.Surface.sphere(3.0)
+        p = s.params
+        p.dt = 1000.0
+        s.params = p
+        s.velocities = s.normals.copy()
+        before = s.to_bytes()
+        threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
+        try:
+            s.step()
+            print("finished")
+        except KeyboardInterrupt:
+            print("interrupted", s.steps_done, s.to_bytes() == before)
+    """)
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          timeout=120)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert proc.stdout.split() == ["interrupted", "0", "True"]

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -11,6 +12,7 @@
 
 #include "velogrow/core/errors.hpp"
 #include "velogrow/ops/active.hpp"
+#include "velogrow/sim/growth_limit.hpp"
 #include "velogrow/sim/parallel.hpp"
 #include "velogrow/sim/reorder.hpp"
 #include "velogrow/sim/resample.hpp"
@@ -64,43 +66,24 @@ double ms_since(Clock::time_point t) {
 }
 } // namespace
 
-namespace {
-// Edges far longer than r_max (a surface whose positions or parameters were
-// changed, or a hand-edited file) would make resampling spawn points without
-// bound. The first substep's displacement pass lists the edges longer than
-// r_max (`long_edges`, in point order) before anything moves; this refuses a
-// step that would exceed kMaxPoints, so the surface is left intact.
-void check_growth_fits(const Surface &s, const std::vector<std::vector<double>> &long_edges) {
-  const double rmax = s.params().r_max;
-  double needed = static_cast<double>(s.num_points());
-  double longest = 0.0;
-  for (const auto &part : long_edges)
-    for (double l : part) {
-      // Splitting an edge of length l to r_max refines its two triangles
-      // about (l / r_max)^2 times.
-      needed += (l / rmax) * (l / rmax);
-      longest = std::max(longest, l);
-    }
-  if (!(needed <= static_cast<double>(kMaxPoints)))
-    throw InvalidInput(
-        "the surface has an edge of length " + std::to_string(longest) + ", " +
-        std::to_string(longest / rmax) + " x r_max; resampling it would need about " +
-        std::to_string(needed) + " points (limit " + std::to_string(kMaxPoints) +
-        "). Its positions do not fit its parameters: raise r_max or fix the positions");
-}
-} // namespace
-
-StepStats Surface::step(int n) {
+StepStats Surface::step(int n, const StepLimits &limits) {
   if (n < 0)
     throw InvalidInput("step(n): n must be >= 0, got " + std::to_string(n));
+  validate(limits);
   if (!work_)
     work_ = std::make_unique<StepWorkspace>();
   StepStats total;
   for (int k = 0; k < n; ++k) {
+    if (limits.stop && limits.stop())
+      break;
     if (steps_ == std::numeric_limits<int64_t>::max())
       throw InvalidInput("the surface has done " + std::to_string(steps_) +
                          " steps, the most it can count");
-    total += work_->advance(*this);
+    try {
+      total += work_->advance(*this, limits);
+    } catch (const StepStopped &) {
+      break;
+    }
   }
   return total;
 }
@@ -130,10 +113,10 @@ void StepWorkspace::recompute_normals(Surface &s, Workers workers) {
   });
 }
 
-StepStats StepWorkspace::advance(Surface &s) {
+StepStats StepWorkspace::advance(Surface &s, const StepLimits &limits) {
   bool moving = false;
   if (s.active_operators().empty())
-    return advance_unguarded(s, moving);
+    return advance_unguarded(s, limits, moving);
   // The active operators change velocities, channels and their own clocks
   // before the step's checks: keep those to put back if it is refused.
   const Array<glm::vec3> velocities = s.velocities();
@@ -143,7 +126,7 @@ StepStats StepWorkspace::advance(Surface &s) {
   for (const auto &op : s.active_operators())
     ops.push_back(op->clone());
   try {
-    return advance_unguarded(s, moving);
+    return advance_unguarded(s, limits, moving);
   } catch (...) {
     if (!moving) {
       s.velocities() = velocities;
@@ -155,7 +138,7 @@ StepStats StepWorkspace::advance(Surface &s) {
   }
 }
 
-StepStats StepWorkspace::advance_unguarded(Surface &s, bool &moving) {
+StepStats StepWorkspace::advance_unguarded(Surface &s, const StepLimits &limits, bool &moving) {
   s.run_active_operators(s.params().dt);
   const auto t0 = Clock::now();
   StepStats st;
@@ -218,6 +201,34 @@ StepStats StepWorkspace::advance_unguarded(Surface &s, bool &moving) {
   // and holds them for nothing; a shorter reach stays clear of them and still
   // keeps unrelated parts of the surface apart.
   const float reach = kReachFraction * prm.r_max;
+
+  // Growth (growth_limit.hpp). The cheap bound clears an ordinary step; a
+  // step that could pass the limit has its area after the move estimated
+  // and is refused if that passes it. One that comes within 2x of the limit,
+  // or is long enough to be worth stopping, runs on a kept copy.
+  const double travel = max_speed * prm.dt;
+  const auto limit = static_cast<double>(limits.max_points);
+  double area_ratio = 1.0;
+  double estimate = static_cast<double>(n0);
+  bool keep_copy = limits.stop && nsub >= kStoppableSubsteps;
+  if (growth_bound(n0, travel, prm.r_max) > limit) {
+    area_ratio = area_growth(s, prm.dt);
+    estimate *= area_ratio;
+    if (!(estimate <= limit))
+      refuse_growth(n0, estimate, travel, limits.max_points);
+    keep_copy = keep_copy || 2.0 * estimate > limit;
+  }
+  std::optional<Surface> kept;
+  if (keep_copy)
+    kept.emplace(s); // without the workspace
+  // Puts the kept copy back; the caller then throws, and advance() puts back
+  // what the active operators did.
+  const auto undo = [&] {
+    auto self = std::move(s.work_);
+    s = std::move(*kept);
+    s.work_ = std::move(self);
+    moving = false;
+  };
 
   for (int sub = 0; sub < nsub; ++sub) {
     auto t = Clock::now();
@@ -301,7 +312,7 @@ StepStats StepWorkspace::advance_unguarded(Surface &s, bool &moving) {
       worker_max_[static_cast<std::size_t>(w)] = wmax;
     });
     if (first)
-      check_growth_fits(s, long_edges_);
+      check_long_edges_fit(s, long_edges_, area_ratio, limits.max_points);
     moving = true;
     float max_move_sub = 0.0f;
     for (float m2 : worker_max_)
@@ -337,6 +348,28 @@ StepStats StepWorkspace::advance_unguarded(Surface &s, bool &moving) {
       recompute_normals(s, workers);
     st.ms_normals += ms_since(t);
     ++st.substeps;
+    if (kept) {
+      if (s.num_points() > limits.max_points) {
+        const int32_t reached = s.num_points();
+        undo();
+        throw PointLimitExceeded(
+            "this step grew the surface from " + std::to_string(n0) + " to " +
+            std::to_string(reached) + " points by its substep " + std::to_string(sub + 1) + " of " +
+            std::to_string(nsub) + ", more than max_points (" + std::to_string(limits.max_points) +
+            "), and was undone; lower dt or the velocities, or raise max_points");
+      }
+      bool stop = false;
+      try {
+        stop = limits.stop && sub + 1 < nsub && limits.stop();
+      } catch (...) {
+        undo();
+        throw;
+      }
+      if (stop) {
+        undo();
+        throw StepStopped();
+      }
+    }
   }
   s.set_time(s.time() + static_cast<double>(prm.dt));
   s.set_steps_done(s.steps_done() + 1);

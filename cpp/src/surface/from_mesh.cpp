@@ -17,6 +17,7 @@
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 
 #include "velogrow/core/errors.hpp"
+#include "velogrow/sim/growth_limit.hpp"
 #include "velogrow/sim/resample.hpp"
 #include "velogrow/surface/check.hpp"
 #include "velogrow/surface/precision.hpp"
@@ -33,8 +34,6 @@ constexpr double kSqrt3 = 1.7320508075688772;
 constexpr double kWeldTolerance = 1e-6;
 /// Triangles with less area than this fraction of diagonal^2 are dropped.
 constexpr double kDegenerateArea = 1e-14;
-/// Refuse meshes that would need more points than this (memory guard).
-constexpr double kMaxPoints = 50.0e6;
 /// Valence a collapse may create (unless it lowers the larger valence).
 constexpr int kCollapseValence = 12;
 constexpr int kRemeshIterations = 40;
@@ -879,10 +878,11 @@ Surface from_mesh(std::span<const glm::vec3> vertices, std::span<const int32_t> 
   }
   const double mean_edge = 0.5 * (params.r_min + params.r_max);
   const double est_points = total_area / (kSqrt3 / 2.0 * mean_edge * mean_edge);
-  if (est_points > kMaxPoints)
+  if (est_points > static_cast<double>(kMaxPoints))
     throw InvalidInput("the mesh (area " + fmt(total_area) + ") would need about " +
                        fmt(est_points) + " points at r_max = " + fmt(params.r_max) +
-                       "; use r_max >= " + fmt(params.r_max * std::sqrt(est_points / kMaxPoints)) +
+                       "; use r_max >= " +
+                       fmt(params.r_max * std::sqrt(est_points / static_cast<double>(kMaxPoints))) +
                        " or scale the mesh down");
 
   OmMesh mesh;

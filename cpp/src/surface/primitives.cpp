@@ -11,6 +11,7 @@
 #include <glm/geometric.hpp>
 
 #include "velogrow/core/errors.hpp"
+#include "velogrow/sim/growth_limit.hpp"
 #include "velogrow/surface/from_mesh.hpp"
 
 namespace velogrow {
@@ -18,8 +19,6 @@ namespace velogrow {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-/// Refuse primitives that would need more points than this (memory guard).
-constexpr double kMaxPoints = 50.0e6;
 
 using Tri = std::array<int32_t, 3>;
 
@@ -79,10 +78,10 @@ void check_length(const char *what, float v) {
 }
 
 void check_point_count(const std::string &what, double points, double area, const Params &p) {
-  if (points <= kMaxPoints)
+  if (points <= static_cast<double>(kMaxPoints))
     return;
   // Points scale with area / r^2.
-  const double r_fit = p.r_max * std::sqrt(points / kMaxPoints);
+  const double r_fit = p.r_max * std::sqrt(points / static_cast<double>(kMaxPoints));
   throw InvalidInput(what + " would need about " + fmt(points) + " points at r_max = " +
                      fmt(p.r_max) + " (area " + fmt(area) + "); use r_max >= " + fmt(r_fit));
 }

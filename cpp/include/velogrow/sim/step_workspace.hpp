@@ -10,6 +10,7 @@
 
 #include "velogrow/sim/evolution_control.hpp"
 #include "velogrow/sim/grid.hpp"
+#include "velogrow/sim/growth_limit.hpp"
 #include "velogrow/sim/parallel.hpp"
 #include "velogrow/sim/thread_pool.hpp"
 #include "velogrow/sim/step_stats.hpp"
@@ -20,23 +21,21 @@ class Surface;
 
 /// Most substeps one step may take; a faster velocity field is an error.
 inline constexpr int kMaxSubsteps = 4096;
-/// Most points a step may grow a surface to (about 7 GB of state); a step that
-/// would need more is refused before it changes anything.
-inline constexpr int64_t kMaxPoints = 50'000'000;
 
 class StepWorkspace {
 public:
   /// One step: substeps of (evolution-controlled move, resample, normals),
   /// then time advance and, when due, a Morton re-sort. All or nothing: a
   /// step refused before anything moves (a non-finite or too fast velocity,
-  /// growth past kMaxPoints) leaves the surface as it was, including what
-  /// its active operators had done at the step's start.
-  StepStats advance(Surface &s);
+  /// growth past limits.max_points) leaves the surface as it was, including
+  /// what its active operators had done at the step's start; so does a step
+  /// run on a kept copy (growth_limit.hpp) and then stopped or undone.
+  StepStats advance(Surface &s, const StepLimits &limits);
 
 private:
   /// advance without the put-back; sets `moving` once the surface changes
   /// beyond its velocities, channels and active operators.
-  StepStats advance_unguarded(Surface &s, bool &moving);
+  StepStats advance_unguarded(Surface &s, const StepLimits &limits, bool &moving);
   void recompute_normals(Surface &s, Workers workers);
   std::unique_ptr<ThreadPool> pool_; // kept between steps (see thread_pool.hpp)
   SpatialHash grid_;

@@ -21,6 +21,7 @@
 #include "velogrow/core/array.hpp"
 #include "velogrow/core/params.hpp"
 #include "velogrow/core/use_lock.hpp"
+#include "velogrow/sim/growth_limit.hpp"
 #include "velogrow/sim/step_stats.hpp"
 
 namespace velogrow {
@@ -159,7 +160,10 @@ public:
   void recompute_normals();
 
   /// Advances n steps (thesis 3.3 + 4.1 + 4.2, with substeps). Deterministic.
-  StepStats step(int n = 1);
+  /// A step that would pass limits.max_points throws PointLimitExceeded and
+  /// changes nothing; when limits.stop asks, the steps completed are
+  /// returned and the one under way is undone or, if short, finished.
+  StepStats step(int n = 1, const StepLimits &limits = {});
 
   // --- active operators (velogrow/ops/active.hpp) -------------------------
   /// Operators that stay attached and update velocities at the start of
