@@ -255,6 +255,16 @@ TEST(SurfaceFile, AppendedCounterRoundTrips) {
   EXPECT_EQ(t.appended_since_reorder(), 5);
   EXPECT_EQ(serialize_binary(t), bytes);
   EXPECT_EQ(deserialize_text(serialize_text(t)).appended_since_reorder(), 5);
+  // More than the points (appended, then fused away): kept as it is, so a
+  // file round-trips byte for byte. It was cut to num_points - 3.
+  const auto big = static_cast<uint64_t>(t.num_points()) + 1000;
+  put_u64(bytes, kAppendedAt, big);
+  reseal(bytes);
+  const Surface u = deserialize_binary(bytes);
+  EXPECT_EQ(u.appended_since_reorder(), static_cast<int64_t>(big));
+  EXPECT_EQ(serialize_binary(u), bytes);
+  EXPECT_EQ(deserialize_text(serialize_text(u)).appended_since_reorder(),
+            static_cast<int64_t>(big));
 }
 
 TEST(SurfaceFile, SaveAndLoadFilesInBothFormats) {

@@ -234,13 +234,9 @@ Surface make_blank_surface(const Params &params, int32_t n, int64_t appended) {
                                             glm::vec3(0.0f, 1.0f, 0.0f)};
   const std::array<std::array<int32_t, 3>, 1> tri = {{{0, 1, 2}}};
   Surface s = Surface::from_triangles(corners, tri, params);
-  const int64_t tail = std::clamp<int64_t>(appended, 0, n - 3);
-  const auto base = static_cast<int32_t>(n - tail);
-  while (s.num_points() < base)
-    s.append_interpolated(0, 1);
-  s.reset_appended();
   while (s.num_points() < n)
     s.append_interpolated(0, 1);
+  s.set_appended_since_reorder(appended);
   return s;
 }
 

@@ -41,10 +41,8 @@ std::string find_active_defect(const Surface &s);
 /// A surface of n points (n == 0 or n >= 3) with the given (valid) params,
 /// for a loader to overwrite: attributes hold placeholders, valences are 0
 /// except for points 0-2, there are no channels. appended_since_reorder() is
-/// `appended`, clamped to [0, n - 3] (Surface has no setter for it, so the
-/// counter is rebuilt by appending; a larger count differs only when it makes
-/// the reorder decision differently, i.e. for reorder_fraction >= (n-3)/n).
-/// Throws InvalidInput for n in {1, 2} or n < 0.
+/// `appended` (which may exceed n). Throws InvalidInput for n in {1, 2} or
+/// n < 0.
 Surface make_blank_surface(const Params &params, int32_t n, int64_t appended);
 
 } // namespace velogrow

@@ -154,6 +154,9 @@ public:
   /// Points appended since the last reorder (drives Morton re-sorting).
   int64_t appended_since_reorder() const { return appended_; }
   void reset_appended() { appended_ = 0; }
+  /// As read from a file. It may exceed the point count: points appended and
+  /// then fused away, with re-sorting off or rare (reorder_fraction).
+  void set_appended_since_reorder(int64_t n) { appended_ = n; }
 
   /// Recomputes all normals from the triangles (area weighted). Points with
   /// no triangle keep their normal.
