@@ -118,7 +118,13 @@ void bind_petri(py::module_ &m) {
       .def(
           "analyze",
           [](const PetriNet &n, int64_t max_markings, int cap) {
-            const NetAnalysis a = n.analyze(max_markings, cap);
+            // Ctrl-C ends a long search (KeyboardInterrupt).
+            NetAnalysis a;
+            try {
+              a = n.analyze(max_markings, cap, [] { return PyErr_CheckSignals() != 0; });
+            } catch (const AnalysisStopped &) {
+              throw py::error_already_set();
+            }
             py::dict d;
             py::dict reach;
             for (int p = 0; p < n.num_places(); ++p)

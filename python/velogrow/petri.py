@@ -286,7 +286,8 @@ class PetriNet:
 
     def analyze(self, max_markings: int = 100000, cap: int = 64) -> dict:
         """Reachability of every place, dead transitions and boundedness from the
-        initial marking (conditions assumed satisfiable)."""
+        initial marking (conditions assumed satisfiable). Ctrl-C ends a long
+        search (KeyboardInterrupt)."""
         return self._net.analyze(max_markings, cap)
 
     # --- running -------------------------------------------------------------

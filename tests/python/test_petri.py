@@ -138,3 +138,34 @@ def test_two_nets_run_on_one_surface():
     assert na.marked == ["S4"] and nb.marked == ["S3"]
     run(s, [na, nb], 3)
     assert na.finished and nb.finished
+
+
+def test_ctrl_c_ends_a_long_analysis():
+    # Six places each feeding the next: with a large cap and max_markings the
+    # search has billions of markings to go through.
+    import subprocess
+    import sys
+    import textwrap
+    code = textwrap.dedent("""
+        import os, time
+        from velogrow import PetriNet
+        places = [{"name": f"P{i}", "initial": i == 0} for i in range(6)]
+        arcs = [{"name": f"g{i}", "from": f"P{i}", "to": [f"P{i}", f"P{i + 1}"]}
+                for i in range(5)]
+        net = PetriNet({"name": "flood", "places": places, "transitions": arcs})
+        # From another process: the search holds the GIL, so a Python
+        # thread could not send it.
+        import subprocess
+        subprocess.Popen(["sh", "-c", f"sleep 0.5; kill -INT {os.getpid()}"])
+        t0 = time.perf_counter()
+        try:
+            net.analyze(max_markings=10**12, cap=10**6)
+            print("finished")
+        except KeyboardInterrupt:
+            print("interrupted", round(time.perf_counter() - t0))
+    """)
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          timeout=120)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    word, seconds = proc.stdout.split()
+    assert word == "interrupted" and int(seconds) < 30

@@ -360,7 +360,8 @@ bool PetriNet::enabled_structurally(const Transition &t, const std::vector<int> 
   return std::any_of(t.inputs.begin(), t.inputs.end(), [&](int p) { return tokens[p] > 0; });
 }
 
-NetAnalysis PetriNet::analyze(int64_t max_markings, int cap) const {
+NetAnalysis PetriNet::analyze(int64_t max_markings, int cap,
+                              const std::function<bool()> &stop) const {
   validate();
   if (max_markings < 1 || cap < 1)
     throw InvalidInput("analyze needs max_markings >= 1 and cap >= 1, got " +
@@ -375,7 +376,10 @@ NetAnalysis PetriNet::analyze(int64_t max_markings, int cap) const {
   // interleavings cover the step-wise firings of advance()).
   std::set<std::vector<int>> seen{init};
   std::deque<std::vector<int>> queue{init};
+  int64_t visited = 0;
   while (!queue.empty()) {
+    if (stop && ++visited % 4096 == 0 && stop())
+      throw AnalysisStopped();
     std::vector<int> m = std::move(queue.front());
     queue.pop_front();
     for (int p = 0; p < num_places(); ++p) {

@@ -6,6 +6,8 @@
 // applies is up to the caller (Python's velogrow.PetriNet), which applies
 // them to the places advance() reports as entered.
 #include <cstdint>
+#include <functional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -50,6 +52,12 @@ struct Transition {
   std::vector<int> outputs; ///< place indices
   int delay_steps = 0;      ///< Timed
   Query query;              ///< Conditional
+};
+
+/// PetriNet::analyze was stopped by its `stop` callback.
+class AnalysisStopped : public std::runtime_error {
+public:
+  AnalysisStopped() : std::runtime_error("the analysis was stopped") {}
 };
 
 /// Result of PetriNet::analyze(). Conditions are assumed satisfiable (every
@@ -121,8 +129,11 @@ public:
 
   /// Reachability, dead transitions and boundedness from the initial
   /// marking, exploring at most `max_markings` markings and `cap` tokens per
-  /// place (beyond either the net is reported unbounded).
-  NetAnalysis analyze(int64_t max_markings = 100000, int cap = 64) const;
+  /// place (beyond either the net is reported unbounded). `stop`, when
+  /// given, is polled every 4096 markings; when it returns true the search
+  /// ends and AnalysisStopped is thrown.
+  NetAnalysis analyze(int64_t max_markings = 100000, int cap = 64,
+                      const std::function<bool()> &stop = {}) const;
 
 private:
   struct Place {
