@@ -30,26 +30,42 @@ double growth_bound(int64_t n, double travel, double r_max) {
   return 4.0 * static_cast<double>(n) * f * f;
 }
 
-double area_growth(const Surface &s, double dt) {
+double area_growth(const Surface &s, double dt, Workers workers) {
   const auto &P = s.positions();
   const auto &V = s.velocities();
-  // In double, one pass in point order: the same sums on any thread count.
-  double before = 0.0, after = 0.0;
-  for (int32_t i = 0; i < s.num_points(); ++i) {
-    const auto r = s.ring(i);
-    const auto v = r.size();
-    const std::size_t faces = s.is_boundary(i) ? (v == 0 ? 0 : v - 1) : v;
-    const glm::dvec3 p(P[i]);
-    const glm::dvec3 q = p + dt * glm::dvec3(V[i]);
-    for (std::size_t k = 0; k < faces; ++k) {
-      const int32_t a = r[k], b = r[k + 1 == v ? 0 : k + 1];
-      if (a < i || b < i) // each triangle once, at its first corner
-        continue;
-      before += glm::length(glm::cross(glm::dvec3(P[a]) - p, glm::dvec3(P[b]) - p));
-      const glm::dvec3 qa = glm::dvec3(P[a]) + dt * glm::dvec3(V[a]);
-      const glm::dvec3 qb = glm::dvec3(P[b]) + dt * glm::dvec3(V[b]);
-      after += glm::length(glm::cross(qa - q, qb - q));
+  const auto h = static_cast<float>(dt);
+  // Each point takes its fan's vector area (the length of the sum of its
+  // triangles' area vectors: one square root per fan, and on a smooth
+  // surface within a percent of the sum of their areas). Every triangle is
+  // in three fans; the ratio does not mind. The per-point values are added
+  // in point order, so the total is the same on any thread count.
+  const int32_t n = s.num_points();
+  std::vector<glm::vec2> fan(static_cast<std::size_t>(n));
+  parallel_for(n, workers, [&](int64_t b, int64_t e, int) {
+    for (auto i = static_cast<int32_t>(b); i < static_cast<int32_t>(e); ++i) {
+      const auto r = s.ring(i);
+      const auto v = r.size();
+      const std::size_t faces = s.is_boundary(i) ? (v == 0 ? 0 : v - 1) : v;
+      const glm::vec3 p = P[i], q = p + h * V[i];
+      glm::vec3 sb(0.0f), sa(0.0f);
+      if (faces > 0) {
+        glm::vec3 ea = P[r[0]] - p, fa = P[r[0]] + h * V[r[0]] - q;
+        for (std::size_t k = 0; k < faces; ++k) {
+          const int32_t c = r[k + 1 == v ? 0 : k + 1];
+          const glm::vec3 ec = P[c] - p, fc = P[c] + h * V[c] - q;
+          sb += glm::cross(ea, ec);
+          sa += glm::cross(fa, fc);
+          ea = ec;
+          fa = fc;
+        }
+      }
+      fan[static_cast<std::size_t>(i)] = {glm::length(sb), glm::length(sa)};
     }
+  });
+  double before = 0.0, after = 0.0;
+  for (const glm::vec2 &f : fan) {
+    before += f.x;
+    after += f.y;
   }
   if (!(before > 0.0) || !std::isfinite(after))
     return after > before ? std::numeric_limits<double>::infinity() : 1.0;

@@ -212,7 +212,7 @@ StepStats StepWorkspace::advance_unguarded(Surface &s, const StepLimits &limits,
   double estimate = static_cast<double>(n0);
   bool keep_copy = limits.stop && nsub >= kStoppableSubsteps;
   if (growth_bound(n0, travel, prm.r_max) > limit) {
-    area_ratio = area_growth(s, prm.dt);
+    area_ratio = area_growth(s, prm.dt, workers);
     estimate *= area_ratio;
     if (!(estimate <= limit))
       refuse_growth(n0, estimate, travel, limits.max_points);

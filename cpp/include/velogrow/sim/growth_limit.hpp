@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "velogrow/core/errors.hpp"
+#include "velogrow/sim/parallel.hpp"
 
 namespace velogrow {
 
@@ -63,8 +64,9 @@ double growth_bound(int64_t n, double travel, double r_max);
 
 /// The area of the surface after its points move by velocity x dt, over its
 /// area now (1 for a surface without area). Points follow the area, so this
-/// times the point count estimates the count after the step.
-double area_growth(const Surface &s, double dt);
+/// times the point count estimates the count after the step. Float triangle
+/// areas, double sums; the same result for any number of workers.
+double area_growth(const Surface &s, double dt, Workers workers = 1);
 
 /// Throws PointLimitExceeded unless resampling the listed edges longer than
 /// r_max (lengths, per worker) and then growing the area `area_ratio` times
