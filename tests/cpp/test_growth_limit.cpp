@@ -81,6 +81,11 @@ TEST(GrowthLimit, AreaGrowthOfAnInflatingSphere) {
   EXPECT_NEAR(area_growth(s, 0.0), 1.0, 1e-12);
   // Shrinking by half: a quarter of the area.
   EXPECT_NEAR(area_growth(s, -2.0), 0.25, 0.01);
+  // The same total, bit for bit, on two workers (enough points to split).
+  const Surface big = inflating_sphere(30.0f, 1.0f, 2.0f);
+  ASSERT_GT(big.num_points(), 3 * 4096);
+  EXPECT_EQ(area_growth(big, 2.0, 1), area_growth(big, 2.0, Workers{2}));
+  EXPECT_NEAR(area_growth(big, 2.0, 1), (32.0 / 30.0) * (32.0 / 30.0), 0.01);
 }
 
 TEST(GrowthLimit, TheCheapBoundIsAboveTheGrowthOfOrdinaryAndFastSteps) {
