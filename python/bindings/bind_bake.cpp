@@ -2,8 +2,10 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
+#include <array>
 #include <cstring>
 #include <memory>
+#include <vector>
 
 #include "claim.hpp"
 #include "common.hpp"
@@ -59,6 +61,92 @@ py::dict stats_dict(const BakeStats &s) {
   d["build_ms"] = s.ms_build;
   d["decimate_ms"] = s.ms_decimate;
   return d;
+}
+
+// Pickling: the arrays of the mesh and its stats, rebuilt (and checked) by
+// baked_mesh_from_arrays.
+constexpr int kMeshStateVersion = 1;
+
+template <class T, std::size_t K>
+std::vector<std::array<T, K>> rows_of(const py::handle &obj, const char *what) {
+  auto a = py::array::ensure(obj);
+  const py::dtype want = py::dtype::of<T>();
+  if (!a || a.dtype().kind() != want.kind() || a.dtype().itemsize() != want.itemsize() ||
+      a.ndim() != 2 || a.shape(1) != static_cast<py::ssize_t>(K))
+    throw InvalidInput(std::string("a pickled Mesh's ") + what + " must be an (n, " +
+                       std::to_string(K) + ") " + py::str(py::dtype::of<T>()).cast<std::string>() +
+                       " array");
+  auto c = py::array_t<T, py::array::c_style>::ensure(a);
+  std::vector<std::array<T, K>> out(static_cast<std::size_t>(c.shape(0)));
+  if (!out.empty())
+    std::memcpy(out.data(), c.data(), out.size() * sizeof(out[0]));
+  return out;
+}
+
+BakeStats stats_from(const py::dict &d) {
+  BakeStats s;
+  const auto get = [&d](const char *key) {
+    if (!d.contains(key))
+      throw InvalidInput(std::string("a pickled Mesh's stats lack '") + key + "'");
+    return d[key];
+  };
+  s.method = get("method").cast<std::string>();
+  s.selected_faces = get("selected_faces").cast<int64_t>();
+  s.repairs = get("repairs").cast<int64_t>();
+  s.removed_faces = get("removed_faces").cast<int64_t>();
+  s.flipped_faces = get("flipped_faces").cast<int64_t>();
+  s.filled_faces = get("filled_faces").cast<int64_t>();
+  s.non_edge_faces = get("non_edge_faces").cast<int64_t>();
+  s.faces_before_decimation = get("faces_before_decimation").cast<int64_t>();
+  s.decimation_rounds = get("decimation_rounds").cast<int>();
+  s.locked_points = get("locked_points").cast<int64_t>();
+  s.decimation_undone = get("decimation_undone").cast<bool>();
+  s.self_intersections = get("self_intersections").cast<int64_t>();
+  s.ms_total = get("time_ms").cast<double>();
+  s.ms_select = get("select_ms").cast<double>();
+  s.ms_build = get("build_ms").cast<double>();
+  s.ms_decimate = get("decimate_ms").cast<double>();
+  return s;
+}
+
+py::tuple mesh_state(py::object self) {
+  const auto &b = self.cast<const BakedMesh &>();
+  py::array_t<uint8_t> colors({static_cast<py::ssize_t>(b.mesh.n_vertices()), py::ssize_t{3}});
+  uint8_t *dst = colors.mutable_data();
+  for (auto v : b.mesh.vertices())
+    for (int c = 0; c < 3; ++c)
+      dst[3 * v.idx() + c] = b.mesh.color(v)[c];
+  const auto copy = [&self](const char *name) {
+    return py::array::ensure(self.attr(name)).attr("copy")();
+  };
+  return py::make_tuple(kMeshStateVersion, copy("vertices"), copy("normals"), copy("uvs"), colors,
+                        self.attr("faces"), copy("point_indices"), stats_dict(b.stats));
+}
+
+MeshPtr mesh_from_state(const py::tuple &t) {
+  if (t.size() != 8 || !py::isinstance<py::int_>(t[0]) || t[0].cast<int>() != kMeshStateVersion)
+    throw InvalidInput("not a pickled velogrow.Mesh of this version (state version " +
+                       std::to_string(kMeshStateVersion) + ", 8 fields)");
+  const auto points = rows_of<float, 3>(t[1], "vertices");
+  const auto normals = rows_of<float, 3>(t[2], "normals");
+  const auto uvs = rows_of<float, 2>(t[3], "uvs");
+  const auto colors = rows_of<uint8_t, 3>(t[4], "colors");
+  const auto faces = rows_of<int32_t, 3>(t[5], "faces");
+  const auto index =
+      rows_of<int32_t, 1>(py::array::ensure(t[6]).attr("reshape")(-1, 1), "point_indices");
+  std::vector<int32_t> point_index(index.size());
+  for (std::size_t i = 0; i < index.size(); ++i)
+    point_index[i] = index[i][0];
+  if (!py::isinstance<py::dict>(t[7]))
+    throw InvalidInput("a pickled Mesh's stats must be a dict");
+  BakeStats stats;
+  try {
+    stats = stats_from(t[7].cast<py::dict>());
+  } catch (const py::cast_error &) {
+    throw InvalidInput("a pickled Mesh's stats hold a value of the wrong type");
+  }
+  return std::make_shared<BakedMesh>(
+      baked_mesh_from_arrays(points, normals, uvs, colors, faces, point_index, stats));
 }
 
 MeshPtr to_mesh(const Surface &s, const std::string &method, const py::object &decimate,
@@ -166,6 +254,7 @@ or copies of the mesh and stay valid while any of them is alive.
           "Writes .obj, .ply, .off or .stl (by extension), with normals, colors and uvs where the "
           "format holds them. Raises InvalidInputError for another extension, FileIOError when "
           "the file cannot be written.")
+      .def(py::pickle(&mesh_state, &mesh_from_state))
       .def("__repr__", [](const BakedMesh &b) {
         return "<velogrow.Mesh vertices=" + std::to_string(b.mesh.n_vertices()) +
                " faces=" + std::to_string(b.mesh.n_faces()) + " method=" + b.stats.method + ">";

@@ -5,7 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <map>
 #include <numbers>
@@ -24,6 +26,7 @@
 
 #include "fixtures.hpp"
 #include "velogrow/bake/bake.hpp"
+#include "velogrow/bake/baked_mesh.hpp"
 #include "velogrow/bake/mesh_export.hpp"
 #include "velogrow/bake/outermost.hpp"
 #include "velogrow/bake/self_intersections.hpp"
@@ -495,4 +498,85 @@ TEST(Bake, SelfIntersectionFinderSeesACrossing) {
   EXPECT_EQ(find_self_intersections(p, crossing).size(), 1u);
   const std::vector<glm::vec3> q = {{0, 0, 0}, {2, 0, 0}, {0, 2, 0}, {0, 0, 1}, {5, 5, 5}};
   EXPECT_TRUE(find_self_intersections(q, std::vector<Tri>{{0, 1, 2}, {0, 3, 4}}).empty());
+}
+
+namespace {
+struct MeshArrays {
+  std::vector<std::array<float, 3>> points, normals;
+  std::vector<std::array<float, 2>> uvs;
+  std::vector<std::array<uint8_t, 3>> colors;
+  std::vector<std::array<int32_t, 3>> faces;
+  std::vector<int32_t> index;
+};
+MeshArrays arrays_of(const BakedMesh &b) {
+  MeshArrays a;
+  for (auto v : b.mesh.vertices()) {
+    const auto p = b.mesh.point(v), n = b.mesh.normal(v);
+    const auto t = b.mesh.texcoord2D(v);
+    const auto c = b.mesh.color(v);
+    a.points.push_back({p[0], p[1], p[2]});
+    a.normals.push_back({n[0], n[1], n[2]});
+    a.uvs.push_back({t[0], t[1]});
+    a.colors.push_back({c[0], c[1], c[2]});
+  }
+  a.faces = b.face_list();
+  a.index = b.point_index;
+  return a;
+}
+BakedMesh rebuild(const MeshArrays &a, const BakeStats &stats) {
+  return baked_mesh_from_arrays(a.points, a.normals, a.uvs, a.colors, a.faces, a.index, stats);
+}
+} // namespace
+
+TEST(Bake, AMeshRebuiltFromItsArraysIsTheSameMesh) {
+  Surface s = make_sphere(5.0f, Params{});
+  BakeOptions o;
+  o.target_faces = 300;
+  const BakedMesh b = bake(s, o);
+  const MeshArrays a = arrays_of(b);
+  const BakedMesh r = rebuild(a, b.stats);
+  const MeshArrays ra = arrays_of(r);
+  EXPECT_EQ(ra.points, a.points);
+  EXPECT_EQ(ra.normals, a.normals);
+  EXPECT_EQ(ra.uvs, a.uvs);
+  EXPECT_EQ(ra.colors, a.colors);
+  EXPECT_EQ(ra.faces, a.faces); // in the same order and rotation
+  EXPECT_EQ(ra.index, a.index);
+  EXPECT_EQ(r.stats.topology.euler, 2);
+  EXPECT_EQ(r.stats.topology.boundary_loops, 0);
+  EXPECT_EQ(r.stats.faces_before_decimation, b.stats.faces_before_decimation);
+}
+
+TEST(Bake, AMeshFromBadArraysIsRefused) {
+  const BakedMesh b = bake(make_sphere(3.0f, Params{}), {});
+  const MeshArrays good = arrays_of(b);
+  const auto refused = [&](const MeshArrays &a, const std::string &words) {
+    try {
+      rebuild(a, b.stats);
+      ADD_FAILURE() << "accepted; expected: " << words;
+    } catch (const InvalidInput &e) {
+      EXPECT_NE(std::string(e.what()).find(words), std::string::npos) << e.what();
+    }
+  };
+  MeshArrays a = good;
+  a.faces.push_back(a.faces[0]); // a third face on the edges of face 0
+  refused(a, "does not fit a manifold");
+  a = good;
+  std::swap(a.faces[3][1], a.faces[3][2]); // turned against its neighbours
+  refused(a, "does not fit a manifold");
+  a = good;
+  a.faces[2][1] = a.faces[2][0];
+  refused(a, "repeats a vertex");
+  a = good;
+  a.faces[1][2] = static_cast<int32_t>(a.points.size());
+  refused(a, "uses vertex");
+  a = good;
+  a.uvs.pop_back();
+  refused(a, "uvs");
+  a = good;
+  a.normals[5][1] = std::nanf("");
+  refused(a, "vertex 5 has a non-finite normal");
+  a = good;
+  a.index[7] = -1;
+  refused(a, "negative point index");
 }

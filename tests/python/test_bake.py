@@ -190,3 +190,44 @@ def test_saving_a_mesh_prints_nothing(tmp_path, capfd, suffix):
     out, err = capfd.readouterr()
     assert (out, err) == ("", "")
     assert (tmp_path / ("m" + suffix)).stat().st_size > 100
+
+
+@pytest.mark.parametrize("kw", [{}, {"decimate": 200}, {"method": "outermost"}])
+def test_a_mesh_pickles_and_copies_whole(kw):
+    import copy
+    import pickle
+    s = vg.Surface.sphere(3.0)
+    vg.ops.inflate(s, 1.0)
+    s.step(3)
+    m = s.to_mesh(**kw)
+    for other in (pickle.loads(pickle.dumps(m)), copy.deepcopy(m), copy.copy(m)):
+        for name in ("vertices", "normals", "uvs", "colors", "faces", "point_indices"):
+            np.testing.assert_array_equal(getattr(other, name), getattr(m, name), err_msg=name)
+        assert other.stats == m.stats
+
+
+def test_a_tampered_mesh_pickle_is_refused_with_a_reason():
+    m = vg.Surface.sphere(3.0).to_mesh()
+    state = m.__getstate__()
+
+    def load(i, value):
+        st = list(state)
+        st[i] = value
+        return vg.Mesh.__new__(vg.Mesh).__setstate__(tuple(st))
+
+    faces = state[5].copy()
+    faces[0, 0] = 10 ** 6
+    with pytest.raises(vg.InvalidInputError, match="face 0 uses vertex 1000000 of a mesh of"):
+        load(5, faces)
+    with pytest.raises(vg.InvalidInputError, match="does not fit a manifold"):
+        load(5, np.vstack([state[5], state[5][:1]]))
+    with pytest.raises(vg.InvalidInputError, match=r"vertices must be an \(n, 3\) float32"):
+        load(1, state[1].astype(np.float64))
+    with pytest.raises(vg.InvalidInputError, match="needs 10 normals"):
+        load(1, state[1][:10])
+    with pytest.raises(vg.InvalidInputError, match="wrong type"):
+        load(7, dict(state[7], repairs="many"))
+    with pytest.raises(vg.InvalidInputError, match="lack 'method'"):
+        load(7, {k: v for k, v in state[7].items() if k != "method"})
+    with pytest.raises(vg.InvalidInputError, match="not a pickled velogrow.Mesh of this version"):
+        vg.Mesh.__new__(vg.Mesh).__setstate__((2,) + tuple(state[1:]))

@@ -1,6 +1,10 @@
 #include "velogrow/bake/baked_mesh.hpp"
 
+#include <cmath>
 #include <numeric>
+#include <string>
+
+#include "velogrow/core/errors.hpp"
 
 namespace velogrow {
 
@@ -84,6 +88,69 @@ std::vector<std::array<int32_t, 3>> BakedMesh::face_list() const {
     }
     out.push_back(t);
   }
+  return out;
+}
+
+BakedMesh baked_mesh_from_arrays(std::span<const std::array<float, 3>> points,
+                                 std::span<const std::array<float, 3>> normals,
+                                 std::span<const std::array<float, 2>> uvs,
+                                 std::span<const std::array<uint8_t, 3>> colors,
+                                 std::span<const std::array<int32_t, 3>> faces,
+                                 std::span<const int32_t> point_index, const BakeStats &stats) {
+  const std::size_t n = points.size();
+  const auto count = [n](const char *what, std::size_t got) {
+    if (got != n)
+      throw InvalidInput(std::string("a mesh with ") + std::to_string(n) + " vertices needs " +
+                         std::to_string(n) + " " + what + ", got " + std::to_string(got));
+  };
+  count("normals", normals.size());
+  count("uvs", uvs.size());
+  count("colors", colors.size());
+  count("point indices", point_index.size());
+  const auto finite = [](const float *v, int k, const char *what, std::size_t i) {
+    for (int c = 0; c < k; ++c)
+      if (!std::isfinite(v[c]))
+        throw InvalidInput(std::string("vertex ") + std::to_string(i) + " has a non-finite " +
+                           what);
+  };
+  BakedMesh out;
+  out.stats = stats;
+  out.mesh.reserve(n, 3 * faces.size() / 2 + 3, faces.size());
+  for (std::size_t i = 0; i < n; ++i) {
+    finite(points[i].data(), 3, "position", i);
+    finite(normals[i].data(), 3, "normal", i);
+    finite(uvs[i].data(), 2, "uv", i);
+    if (point_index[i] < 0)
+      throw InvalidInput("vertex " + std::to_string(i) + " has the negative point index " +
+                         std::to_string(point_index[i]));
+    const auto v = out.mesh.add_vertex({points[i][0], points[i][1], points[i][2]});
+    out.mesh.set_normal(v, {normals[i][0], normals[i][1], normals[i][2]});
+    out.mesh.set_texcoord2D(v, {uvs[i][0], uvs[i][1]});
+    out.mesh.set_color(v, {colors[i][0], colors[i][1], colors[i][2]});
+  }
+  out.point_index.assign(point_index.begin(), point_index.end());
+  for (std::size_t f = 0; f < faces.size(); ++f) {
+    const auto &t = faces[f];
+    for (int32_t k : t)
+      if (k < 0 || static_cast<std::size_t>(k) >= n)
+        throw InvalidInput("face " + std::to_string(f) + " uses vertex " + std::to_string(k) +
+                           " of a mesh of " + std::to_string(n));
+    if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2])
+      throw InvalidInput("face " + std::to_string(f) + " repeats a vertex");
+    // OpenMesh reports a face that does not fit (a third face on an edge, a
+    // flipped neighbour) by its message log and an invalid handle.
+    const auto h = out.mesh.add_face(BakeMesh::VertexHandle(t[0]), BakeMesh::VertexHandle(t[1]),
+                                     BakeMesh::VertexHandle(t[2]));
+    if (!h.is_valid())
+      throw InvalidInput("face " + std::to_string(f) + " (" + std::to_string(t[0]) + ", " +
+                         std::to_string(t[1]) + ", " + std::to_string(t[2]) +
+                         ") does not fit a manifold, consistently oriented mesh");
+    // face_list() starts at the face's halfedge: make that t[0] -> t[1], so
+    // the triangles come back as given, not rotated.
+    out.mesh.set_halfedge_handle(
+        h, out.mesh.find_halfedge(BakeMesh::VertexHandle(t[0]), BakeMesh::VertexHandle(t[1])));
+  }
+  out.stats.topology = mesh_topology(out.mesh);
   return out;
 }
 

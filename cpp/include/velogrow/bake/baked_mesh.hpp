@@ -4,6 +4,7 @@
 // (colors as bytes) as vertex properties, and the figures the bake measured.
 #include <array>
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -65,5 +66,18 @@ struct BakedMesh {
   /// Faces as vertex index triples, counter-clockwise seen from outside.
   std::vector<std::array<int32_t, 3>> face_list() const;
 };
+
+/// A baked mesh rebuilt from its arrays (how a pickled velogrow.Mesh comes
+/// back): per vertex a position, a normal, a uv, a byte color and a surface
+/// point index; triangles as vertex index triples. The topology figures are
+/// measured again; the rest of `stats` is kept. Throws InvalidInput when the
+/// sizes disagree, a value is not finite, an index is out of range or a
+/// triangle repeats a vertex or does not fit a manifold mesh.
+BakedMesh baked_mesh_from_arrays(std::span<const std::array<float, 3>> points,
+                                 std::span<const std::array<float, 3>> normals,
+                                 std::span<const std::array<float, 2>> uvs,
+                                 std::span<const std::array<uint8_t, 3>> colors,
+                                 std::span<const std::array<int32_t, 3>> faces,
+                                 std::span<const int32_t> point_index, const BakeStats &stats);
 
 } // namespace velogrow
