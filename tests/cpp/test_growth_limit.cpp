@@ -130,6 +130,14 @@ TEST(GrowthLimit, AnOrdinaryStepUnderTheLimitRuns) {
   const int32_t n = s.num_points();
   EXPECT_FALSE(what_of([&] { s.step(1, limits); }).empty());
   EXPECT_EQ(s.num_points(), n);
+  // A surface already past the limit says so, even at rest.
+  for (auto &v : s.velocities())
+    v = glm::vec3(0.0f);
+  limits.max_points = n - 1;
+  const std::string msg = what_of([&] { s.step(1, limits); });
+  EXPECT_NE(msg.find("the surface has " + std::to_string(n) + " points, more than max_points"),
+            std::string::npos)
+      << msg;
 }
 
 TEST(GrowthLimit, AStepThatPassesTheLimitAsItRunsIsUndone) {

@@ -94,6 +94,10 @@ void check_long_edges_fit(const Surface &s, const std::vector<std::vector<double
 }
 
 void refuse_growth(int64_t n, double estimate, double travel, int64_t max_points) {
+  if (n > max_points)
+    throw PointLimitExceeded("the surface has " + std::to_string(n) +
+                             " points, more than max_points (" + std::to_string(max_points) +
+                             "); raise max_points to step it");
   throw PointLimitExceeded(
       "this step moves points up to " + num(travel) + " and would grow the surface from " +
       std::to_string(n) + " to about " + num(estimate) + " points, more than max_points (" +

@@ -76,7 +76,7 @@ void check_long_edges_fit(const Surface &s, const std::vector<std::vector<double
                           double area_ratio, int64_t max_points);
 
 /// The message of a step refused before it starts: from n to about
-/// `estimate` points.
+/// `estimate` points (or n itself over the limit).
 [[noreturn]] void refuse_growth(int64_t n, double estimate, double travel, int64_t max_points);
 
 } // namespace velogrow
