@@ -11,6 +11,7 @@
 #include <glm/vec3.hpp>
 
 #include "velogrow/core/errors.hpp"
+#include "velogrow/core/number_text.hpp"
 #include "velogrow/core/utf8.hpp"
 #include "velogrow/ops/active.hpp"
 #include "velogrow/surface/check.hpp"
@@ -18,12 +19,6 @@
 namespace velogrow {
 
 namespace {
-
-std::string num(double v) {
-  char buf[64];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
-}
 
 std::string pt(int32_t i) {
   return "point " + std::to_string(i);
@@ -39,7 +34,7 @@ template <int N> bool finite(const glm::vec<N, float> &v) {
 template <int N> std::string show(const glm::vec<N, float> &v) {
   std::string s = "(";
   for (int c = 0; c < N; ++c)
-    s += (c ? ", " : "") + num(v[c]);
+    s += (c ? ", " : "") + exact_number(v[c]);
   return s + ")";
 }
 
@@ -73,7 +68,7 @@ std::string find_state_defect(const Surface &s) {
     return std::string("invalid parameters: ") + e.what();
   }
   if (!std::isfinite(s.time()))
-    return "time = " + num(s.time()) + " is not finite";
+    return "time = " + exact_number(s.time()) + " is not finite";
   if (s.steps_done() < 0)
     return "steps_done = " + std::to_string(s.steps_done()) + " is negative";
   // Far more than any growth takes, and room to count on (2^63 - 1 overflowed
@@ -99,7 +94,7 @@ std::string find_state_defect(const Surface &s) {
   // far from unit length would move points without bound.
   for (int32_t i = 0; i < n; ++i)
     if (const float l = glm::length(s.normals()[i]); !(std::abs(l - 1.0f) <= kUnitNormalTolerance))
-      return pt(i) + " has a normal of length " + num(l) + " " + show(s.normals()[i]) +
+      return pt(i) + " has a normal of length " + exact_number(l) + " " + show(s.normals()[i]) +
              "; normals must be unit vectors";
 
   // Pass 1: everything about one ring that needs no other ring.
@@ -163,8 +158,8 @@ std::string find_state_defect(const Surface &s) {
              std::to_string(n) + " points";
     for (std::size_t i = 0; i < un; ++i)
       if (!std::isfinite(ch[i]))
-        return "float channel '" + name + "' has a non-finite value " + num(ch[i]) + " at " +
-               pt(static_cast<int32_t>(i));
+        return "float channel '" + name + "' has a non-finite value " + exact_number(ch[i]) +
+               " at " + pt(static_cast<int32_t>(i));
   }
   for (const auto &[name, ch] : s.int_channels()) {
     if (auto msg = check_name(name, "int"); !msg.empty())

@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "velogrow/core/errors.hpp"
+#include "velogrow/core/number_text.hpp"
 
 namespace velogrow {
 
@@ -23,12 +24,6 @@ bool name_in_use(const Surface &s, const std::string &name) {
     if (ch == name || ch.rfind(name + ".", 0) == 0)
       return true;
   return false;
-}
-
-std::string num(double v) {
-  char buf[64];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
 }
 
 struct KindInfo {
@@ -149,17 +144,18 @@ std::shared_ptr<ActiveOperator> make_active_operator(const std::string &kind,
   if (name.empty())
     throw InvalidInput(kind + " operator has an empty name");
   if (!std::isfinite(duration) || duration < 0.0)
-    throw InvalidInput(what + ": duration " + num(duration) + " is not a finite value >= 0");
+    throw InvalidInput(what + ": duration " + exact_number(duration) +
+                       " is not a finite value >= 0");
   if (!std::isfinite(elapsed) || elapsed < 0.0)
-    throw InvalidInput(what + ": elapsed " + num(elapsed) + " is not a finite value >= 0");
+    throw InvalidInput(what + ": elapsed " + exact_number(elapsed) + " is not a finite value >= 0");
   if (state.size() != info->state_size)
     throw InvalidInput(what + ": state has " + std::to_string(state.size()) + " values, expected " +
                        std::to_string(info->state_size));
   constexpr double kMaxFloat = std::numeric_limits<float>::max();
   for (std::size_t k = 0; k < state.size(); ++k)
     if (!std::isfinite(state[k]) || std::abs(state[k]) > kMaxFloat)
-      throw InvalidInput(what + ": state value " + std::to_string(k) + " = " + num(state[k]) +
-                         " is not a finite float");
+      throw InvalidInput(what + ": state value " + std::to_string(k) + " = " +
+                         exact_number(state[k]) + " is not a finite float");
   std::shared_ptr<ActiveOperator> op;
   try {
     op = info->restore(duration, state);

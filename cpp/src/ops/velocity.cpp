@@ -8,6 +8,7 @@
 #include <glm/geometric.hpp>
 
 #include "velogrow/core/errors.hpp"
+#include "velogrow/core/number_text.hpp"
 
 namespace velogrow {
 
@@ -140,12 +141,6 @@ void paint_color(Surface &s, const glm::vec3 &color, const Mask &mask) {
 }
 
 namespace {
-std::string show(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
-}
-
 double blended(double old, double value, Blend b) {
   switch (b) {
   case Blend::set:
@@ -173,11 +168,11 @@ void paint_into(Array<T> &ch, const std::string &name, int32_t n, float value, c
     if constexpr (std::is_same_v<T, float>) {
       if (!std::isfinite(static_cast<float>(v)))
         throw InvalidInput("paint_channel: float channel '" + name + "' at point " +
-                           std::to_string(i) + " would become " + show(v) +
+                           std::to_string(i) + " would become " + six_digits(v) +
                            ", beyond float32; nothing was painted");
     } else if (!(std::abs(std::round(v)) <= 2147483647.0)) {
       throw InvalidInput("paint_channel: int channel '" + name + "' at point " + std::to_string(i) +
-                         " would become " + show(v) + ", outside int32; nothing was painted");
+                         " would become " + six_digits(v) + ", outside int32; nothing was painted");
     }
   }
   for (int32_t i = 0; i < n; ++i) {

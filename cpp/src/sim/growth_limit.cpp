@@ -7,17 +7,12 @@
 
 #include <glm/geometric.hpp>
 
+#include "velogrow/core/number_text.hpp"
 #include "velogrow/surface/surface.hpp"
 
 namespace velogrow {
 
-namespace {
-std::string num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.4g", v);
-  return buf;
-}
-} // namespace
+namespace {} // namespace
 
 void validate(const StepLimits &limits) {
   if (limits.max_points < 1 || limits.max_points > kMaxPoints)
@@ -86,9 +81,10 @@ void check_long_edges_fit(const Surface &s, const std::vector<std::vector<double
     }
   needed *= area_ratio;
   if (!(needed <= static_cast<double>(max_points)))
-    throw PointLimitExceeded("the surface has an edge of length " + num(longest) + ", " +
-                             num(longest / rmax) + " x r_max; resampling it would need about " +
-                             num(needed) + " points (max_points " + std::to_string(max_points) +
+    throw PointLimitExceeded("the surface has an edge of length " + short_number(longest) + ", " +
+                             short_number(longest / rmax) +
+                             " x r_max; resampling it would need about " + short_number(needed) +
+                             " points (max_points " + std::to_string(max_points) +
                              "). Its positions do not fit its parameters: raise r_max or fix the "
                              "positions");
 }
@@ -98,10 +94,11 @@ void refuse_growth(int64_t n, double estimate, double travel, int64_t max_points
     throw PointLimitExceeded("the surface has " + std::to_string(n) +
                              " points, more than max_points (" + std::to_string(max_points) +
                              "); raise max_points to step it");
-  throw PointLimitExceeded(
-      "this step moves points up to " + num(travel) + " and would grow the surface from " +
-      std::to_string(n) + " to about " + num(estimate) + " points, more than max_points (" +
-      std::to_string(max_points) + "); lower dt or the velocities, or raise max_points");
+  throw PointLimitExceeded("this step moves points up to " + short_number(travel) +
+                           " and would grow the surface from " + std::to_string(n) + " to about " +
+                           short_number(estimate) + " points, more than max_points (" +
+                           std::to_string(max_points) +
+                           "); lower dt or the velocities, or raise max_points");
 }
 
 } // namespace velogrow

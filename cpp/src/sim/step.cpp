@@ -11,6 +11,7 @@
 #include <glm/geometric.hpp>
 
 #include "velogrow/core/errors.hpp"
+#include "velogrow/core/number_text.hpp"
 #include "velogrow/ops/active.hpp"
 #include "velogrow/sim/growth_limit.hpp"
 #include "velogrow/sim/parallel.hpp"
@@ -53,12 +54,6 @@ constexpr float kCreaseMinOffset = 0.05f;
     prev = cur;
   }
   return false;
-}
-
-std::string short_number(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.4g", v);
-  return buf;
 }
 
 double ms_since(Clock::time_point t) {

@@ -17,6 +17,7 @@
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 
 #include "velogrow/core/errors.hpp"
+#include "velogrow/core/number_text.hpp"
 #include "velogrow/sim/growth_limit.hpp"
 #include "velogrow/sim/resample.hpp"
 #include "velogrow/surface/check.hpp"
@@ -41,15 +42,9 @@ constexpr int kRemeshIterations = 40;
 constexpr int kPolishIterations = 6;
 constexpr int kResampleRounds = 50;
 
-std::string fmt(double v) {
-  std::ostringstream s;
-  s.precision(6);
-  s << v;
-  return s.str();
-}
-
-std::string fmt(const dvec3 &p) {
-  return "(" + fmt(p.x) + ", " + fmt(p.y) + ", " + fmt(p.z) + ")";
+using velogrow::six_digits; // beside this overload for points
+std::string six_digits(const dvec3 &p) {
+  return "(" + six_digits(p.x) + ", " + six_digits(p.y) + ", " + six_digits(p.z) + ")";
 }
 
 uint64_t edge_key(int32_t a, int32_t b) {
@@ -69,7 +64,7 @@ void validate_input(std::span<const glm::vec3> vertices, std::span<const int32_t
   for (std::size_t i = 0; i < vertices.size(); ++i) {
     const glm::vec3 &p = vertices[i];
     if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
-      throw InvalidInput("vertex " + std::to_string(i) + " = " + fmt(dvec3(p)) +
+      throw InvalidInput("vertex " + std::to_string(i) + " = " + six_digits(dvec3(p)) +
                          " has a non-finite coordinate");
   }
   int64_t total = 0;
@@ -131,7 +126,7 @@ std::vector<int32_t> weld(std::span<const glm::vec3> vertices, std::span<const i
     }
   soup.diagonal = glm::length(hi - lo);
   if (!(soup.diagonal > 0.0))
-    throw InvalidInput("all vertices of the mesh's polygons lie at one point " + fmt(lo) +
+    throw InvalidInput("all vertices of the mesh's polygons lie at one point " + six_digits(lo) +
                        "; the mesh has no area");
   const double tol = kWeldTolerance * soup.diagonal;
   std::unordered_map<std::array<int64_t, 3>, std::vector<int32_t>, CellHash> cells;
@@ -313,7 +308,7 @@ std::vector<Part> orient(Soup &soup, std::vector<int32_t> &part_of) {
   const std::size_t nt = soup.tris.size();
   auto vdesc = [&](int32_t v) {
     return std::to_string(soup.origin[static_cast<std::size_t>(v)]) + " at " +
-           fmt(soup.pos[static_cast<std::size_t>(v)]);
+           six_digits(soup.pos[static_cast<std::size_t>(v)]);
   };
   // Undirected edge -> the (up to two) triangles using it.
   std::unordered_map<uint64_t, std::array<int32_t, 2>> edges;
@@ -475,10 +470,11 @@ std::vector<Part> orient(Soup &soup, std::vector<int32_t> &part_of) {
       parts > 1 ? "part " + std::to_string(part) + " of " + std::to_string(parts) + " of the mesh"
                 : "the mesh";
   throw InvalidInput(
-      which + " (" + (p.closed ? "closed" : "open") + ", area " + fmt(p.area) +
-      ") is too small to hold a surface at the spacing r_min = " + fmt(params.r_min) +
-      ", r_max = " + fmt(params.r_max) + ": " + why + "; use r_max <= " + fmt(fit_edge * ratio) +
-      " (with r_min <= " + fmt(fit_edge) + ") or scale the mesh up");
+      which + " (" + (p.closed ? "closed" : "open") + ", area " + six_digits(p.area) +
+      ") is too small to hold a surface at the spacing r_min = " + six_digits(params.r_min) +
+      ", r_max = " + six_digits(params.r_max) + ": " + why +
+      "; use r_max <= " + six_digits(fit_edge * ratio) + " (with r_min <= " + six_digits(fit_edge) +
+      ") or scale the mesh up");
 }
 
 /// r_min at which a part of this area fits comfortably: about seven points
@@ -879,11 +875,12 @@ Surface from_mesh(std::span<const glm::vec3> vertices, std::span<const int32_t> 
   const double mean_edge = 0.5 * (params.r_min + params.r_max);
   const double est_points = total_area / (kSqrt3 / 2.0 * mean_edge * mean_edge);
   if (est_points > static_cast<double>(kMaxPoints))
-    throw InvalidInput("the mesh (area " + fmt(total_area) + ") would need about " +
-                       fmt(est_points) + " points at r_max = " + fmt(params.r_max) +
-                       "; use r_max >= " +
-                       fmt(params.r_max * std::sqrt(est_points / static_cast<double>(kMaxPoints))) +
-                       " or scale the mesh down");
+    throw InvalidInput(
+        "the mesh (area " + six_digits(total_area) + ") would need about " +
+        six_digits(est_points) + " points at r_max = " + six_digits(params.r_max) +
+        "; use r_max >= " +
+        six_digits(params.r_max * std::sqrt(est_points / static_cast<double>(kMaxPoints))) +
+        " or scale the mesh down");
 
   OmMesh mesh;
   std::vector<VH> handles;
@@ -920,7 +917,7 @@ Surface from_mesh(std::span<const glm::vec3> vertices, std::span<const int32_t> 
   for (VH v : mesh.vertices())
     if (static_cast<int>(mesh.valence(v)) > kMaxValence)
       throw InvalidInput("could not bring the valence of the point at " +
-                         fmt(dvec3(positions[static_cast<std::size_t>(v.idx())])) +
+                         six_digits(dvec3(positions[static_cast<std::size_t>(v.idx())])) +
                          " to <= " + std::to_string(kMaxValence) + " (it has " +
                          std::to_string(mesh.valence(v)) + " neighbours)");
   Surface s = Surface::from_triangles(positions, tris, params);
@@ -994,7 +991,7 @@ Surface from_mesh(std::span<const glm::vec3> vertices, std::span<const int32_t> 
                                      why.empty() ? r_min : 0.8 * r_min});
         throw_too_small(static_cast<std::size_t>(ncomp), parts.size(), p, fit, params,
                         std::to_string(short_edges) + " of its " + std::to_string(edges) +
-                            " edges stay shorter than r_min (shortest " + fmt(shortest) +
+                            " edges stay shorter than r_min (shortest " + six_digits(shortest) +
                             ") because fusing them would change its topology" + why);
       };
       if (edges > 0 && (shortest < 0.5 * r_min || short_edges * 4 > edges))
@@ -1013,9 +1010,10 @@ Surface from_mesh(std::span<const glm::vec3> vertices, std::span<const int32_t> 
     if (const CheckReport r = measure(s); !r.ok && r.short_edges > 0 && refuse_worst)
       refuse_worst(" (" + r.problem + ")");
     if (ncomp != static_cast<int>(parts.size()))
-      throw InvalidInput("remeshing changed the number of mesh parts from " +
-                         std::to_string(parts.size()) + " to " + std::to_string(ncomp) +
-                         "; the mesh is probably too small for r_max = " + fmt(params.r_max));
+      throw InvalidInput(
+          "remeshing changed the number of mesh parts from " + std::to_string(parts.size()) +
+          " to " + std::to_string(ncomp) +
+          "; the mesh is probably too small for r_max = " + six_digits(params.r_max));
   }
 
   // uv: xy over the bounding box.

@@ -5,16 +5,11 @@
 #include <string>
 
 #include "velogrow/core/errors.hpp"
+#include "velogrow/core/number_text.hpp"
 
 namespace velogrow {
 
-namespace {
-std::string show(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.4g", v);
-  return buf;
-}
-} // namespace
+namespace {} // namespace
 
 double max_coordinate_for(double r_min) {
   return r_min * std::ldexp(1.0, 23) / kPrecisionFraction;
@@ -26,10 +21,10 @@ void require_float_precision(double max_abs, double r_min, const char *what) {
     return;
   // Spacing of float32 values of this magnitude.
   const double spacing = std::ldexp(1.0, std::ilogb(max_abs) - 23);
-  throw InvalidInput(std::string(what) + " reaches " + show(max_abs) +
-                     " from the origin, where float32 positions are " + show(spacing) +
-                     " apart: too coarse for r_min = " + show(r_min) + ". Move it to within " +
-                     show(limit) +
+  throw InvalidInput(std::string(what) + " reaches " + short_number(max_abs) +
+                     " from the origin, where float32 positions are " + short_number(spacing) +
+                     " apart: too coarse for r_min = " + short_number(r_min) +
+                     ". Move it to within " + short_number(limit) +
                      " of the origin (in Blender: set the object's origin to its geometry), or "
                      "raise r_min and r_max together");
 }

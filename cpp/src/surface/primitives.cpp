@@ -11,6 +11,7 @@
 #include <glm/geometric.hpp>
 
 #include "velogrow/core/errors.hpp"
+#include "velogrow/core/number_text.hpp"
 #include "velogrow/sim/growth_limit.hpp"
 #include "velogrow/surface/from_mesh.hpp"
 
@@ -51,16 +52,9 @@ double fit_score(const EdgeRange &e, const Params &p) {
                   static_cast<double>(e.max) / p.r_max);
 }
 
-std::string fmt(double v) {
-  std::ostringstream s;
-  s.precision(6);
-  s << v;
-  return s.str();
-}
-
 void check_length(const char *what, float v) {
   if (!std::isfinite(v) || !(v > 0.0f))
-    throw InvalidInput(std::string(what) + " = " + fmt(v) +
+    throw InvalidInput(std::string(what) + " = " + six_digits(v) +
                        " is invalid: it must be a positive finite length");
 }
 
@@ -70,11 +64,11 @@ void check_length(const char *what, float v) {
 [[noreturn]] void throw_too_small(const std::string &what, double fit_edge, const Params &p) {
   const double ratio = static_cast<double>(p.r_max) / p.r_min;
   const double fit_min = 0.98 * fit_edge; // a little margin below the exact fit
-  throw InvalidInput(what +
-                     " is too small to hold a surface at the spacing r_min = " + fmt(p.r_min) +
-                     ", r_max = " + fmt(p.r_max) + " (its coarsest mesh has edges of " +
-                     fmt(fit_edge) + "); use r_max <= " + fmt(fit_min * ratio) +
-                     " with r_min <= " + fmt(fit_min) + ", or make it larger");
+  throw InvalidInput(
+      what + " is too small to hold a surface at the spacing r_min = " + six_digits(p.r_min) +
+      ", r_max = " + six_digits(p.r_max) + " (its coarsest mesh has edges of " +
+      six_digits(fit_edge) + "); use r_max <= " + six_digits(fit_min * ratio) +
+      " with r_min <= " + six_digits(fit_min) + ", or make it larger");
 }
 
 void check_point_count(const std::string &what, double points, double area, const Params &p) {
@@ -82,8 +76,9 @@ void check_point_count(const std::string &what, double points, double area, cons
     return;
   // Points scale with area / r^2.
   const double r_fit = p.r_max * std::sqrt(points / static_cast<double>(kMaxPoints));
-  throw InvalidInput(what + " would need about " + fmt(points) + " points at r_max = " +
-                     fmt(p.r_max) + " (area " + fmt(area) + "); use r_max >= " + fmt(r_fit));
+  throw InvalidInput(what + " would need about " + six_digits(points) +
+                     " points at r_max = " + six_digits(p.r_max) + " (area " + six_digits(area) +
+                     "); use r_max >= " + six_digits(r_fit));
 }
 
 // --- sphere -------------------------------------------------------------------
@@ -305,11 +300,12 @@ Surface make_sphere(float radius, const Params &params) {
   // The coarsest closed surface kept at valence >= 4 is the octahedron.
   const double octa_edge = std::sqrt(2.0) * radius;
   if (octa_edge < params.r_min)
-    throw_too_small("a sphere of radius " + fmt(radius), octa_edge, params);
+    throw_too_small("a sphere of radius " + six_digits(radius), octa_edge, params);
   const double target = 0.5 * (params.r_min + params.r_max);
   // 20 n^2 near-equilateral triangles of side `target` cover the area.
   const double n_est = std::sqrt(area / (20.0 * std::sqrt(3.0) / 4.0 * target * target));
-  check_point_count("a sphere of radius " + fmt(radius), 10.0 * n_est * n_est + 2.0, area, params);
+  check_point_count("a sphere of radius " + six_digits(radius), 10.0 * n_est * n_est + 2.0, area,
+                    params);
   const int n0 = std::max(1, static_cast<int>(std::lround(n_est)));
   Mesh best = octahedron(radius);
   double best_score = fit_score(edge_range(best), params);
@@ -338,13 +334,13 @@ Surface make_disc(float radius, const Params &params) {
   check_length("disc radius", radius);
   // The coarsest disc is a hexagon with edges of length `radius`.
   if (radius < params.r_min)
-    throw_too_small("a disc of radius " + fmt(radius), radius, params);
+    throw_too_small("a disc of radius " + six_digits(radius), radius, params);
   const double area = kPi * radius * radius;
   // Ring spacing h gives edges in about [h, 1.45 h].
   const double h_target = std::sqrt(params.r_min * params.r_max / 1.45);
   const double rings_est = radius / h_target;
-  check_point_count("a disc of radius " + fmt(radius), 3.0 * rings_est * rings_est + 1.0, area,
-                    params);
+  check_point_count("a disc of radius " + six_digits(radius), 3.0 * rings_est * rings_est + 1.0,
+                    area, params);
   const int r0 = std::max(1, static_cast<int>(std::lround(rings_est)));
   Mesh best;
   double best_score = std::numeric_limits<double>::max();
@@ -375,11 +371,12 @@ Surface make_plane(float size_x, float size_y, const Params &params) {
   // The coarsest plane is two triangles with sides size_x and size_y.
   const float smaller = std::min(size_x, size_y);
   if (smaller < params.r_min)
-    throw_too_small("a plane of " + fmt(size_x) + " x " + fmt(size_y), smaller, params);
+    throw_too_small("a plane of " + six_digits(size_x) + " x " + six_digits(size_y), smaller,
+                    params);
   const double area = static_cast<double>(size_x) * size_y;
   const double target = 0.5 * (params.r_min + params.r_max);
   const double row_height = target * std::sqrt(3.0) / 2.0;
-  check_point_count("a plane of " + fmt(size_x) + " x " + fmt(size_y),
+  check_point_count("a plane of " + six_digits(size_x) + " x " + six_digits(size_y),
                     (size_x / target + 1.0) * (size_y / row_height + 1.0), area, params);
   // Rows run along x, or (transposed) along y; every row pair of the lattice
   // is alike, so three rows score a layout.
