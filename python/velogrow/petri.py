@@ -187,6 +187,7 @@ class PetriNet:
         self._net = _core._PetriNet()
         self._enter: dict = {}
         self._while: dict = {}
+        self._measured: list = []  # (transition, "selection" / "channel", name)
         for i, p in enumerate(places):
             if not isinstance(p, Mapping):
                 raise _bad_type(f"place {i}: must be a dict, got {p!r}")
@@ -255,6 +256,7 @@ class PetriNet:
                 for k in ("compare", "selection", "channel"):
                     if not isinstance(kw[k], str):
                         raise _bad_type(f"{where}: '{k}' must be a string, got {kw[k]!r}")
+                self._measured += [(tname, k, kw[k]) for k in ("selection", "channel") if kw[k]]
             try:
                 self._net.add_transition(tname, kind, inputs, outputs, steps, **kw)
             except _core.InvalidInputError as exc:
@@ -299,8 +301,43 @@ class PetriNet:
         self._net.capture_references(s)
         return names
 
+    def _written_names(self) -> set:
+        """Every string an operator of this net is given: the channels it may write."""
+        names = set()
+
+        def collect(v):
+            if isinstance(v, str):
+                names.add(v)
+            elif isinstance(v, Mapping):
+                for x in v.values():
+                    collect(x)
+            elif isinstance(v, (list, tuple)):
+                for x in v:
+                    collect(x)
+
+        for calls in list(self._enter.values()) + list(self._while.values()):
+            for _fn, params in calls:
+                collect(params)
+        return names
+
+    def _check_measured(self, s) -> None:
+        # A condition on a channel that is neither on the surface nor named by
+        # any of the net's operators is a misspelt name: it would measure
+        # NaN and never fire.
+        have = set(s.channels)
+        written = self._written_names()
+        for tname, what, name in self._measured:
+            if name not in have and name not in written:
+                known = ", ".join(sorted(have | written)) or "none"
+                raise _bad(f"transition '{tname}': its {what} '{name}' is not on the surface and "
+                           f"no operator of net '{self.name}' writes it, so it would never fire "
+                           f"(channels known: {known})")
+
     def start(self, s) -> list:
-        """Puts the token on the initial place and applies its operators."""
+        """Puts the token on the initial place and applies its operators. Raises
+        InvalidInputError if a conditional transition measures a channel that
+        neither the surface has nor any of the net's operators names."""
+        self._check_measured(s)
         return self._enter_places(s, self._net.start(s.time))
 
     def before_step(self, s) -> None:

@@ -169,3 +169,22 @@ def test_ctrl_c_ends_a_long_analysis():
     assert proc.returncode == 0, proc.stderr[-2000:]
     word, seconds = proc.stdout.split()
     assert word == "interrupted" and int(seconds) < 30
+
+
+def test_a_condition_on_a_misspelt_channel_is_refused_when_the_net_starts():
+    spec = tower()
+    spec["transitions"][2] = {"name": "T3", "kind": "conditional", "query": "region_size",
+                              "selection": "towr", "threshold": 10, "from": "S3", "to": "S4"}
+    s = vg.Surface.sphere(6.0)
+    with pytest.raises(vg.InvalidInputError, match=r"transition 'T3': its selection 'towr' is "
+                                                   r"not on the surface .* \(channels known: "
+                                                   r".*tower.*\)"):
+        PetriNet(spec).start(s)
+    assert s.channels == {}  # refused before the first place's operators ran
+    # Named by an operator of the net (S2 makes "tower"): fine.
+    spec["transitions"][2]["selection"] = "tower"
+    PetriNet(spec).start(s)
+    # On the surface already: fine too.
+    spec["transitions"][2]["selection"] = "painted"
+    s.set_channel("painted", np.ones(s.num_points, np.float32))
+    PetriNet(spec).start(s)
