@@ -188,7 +188,11 @@ def _status(context, obj, text=None):
     context.workspace.status_text_set(text)
 
 
-def budget_message(obj, s):
+def budget_message(obj, s, too_fast=False):
+    if too_fast:
+        return (f"the next step alone would grow the surface from {s.num_points:,} points past "
+                f"the point budget ({obj.velogrow.max_points:,}): lower the speeds, or raise "
+                "the budget under Run")
     return (f"point budget reached: {s.num_points:,} points (budget "
             f"{obj.velogrow.max_points:,}); raise it under Run to continue")
 
@@ -430,7 +434,7 @@ class VELOGROW_OT_step(_Guarded, bpy.types.Operator):
             return {'FINISHED'}  # what was stored before the failed batch stays
         done = s.steps_done - self._steps0
         if sess.over_budget:
-            why = budget_message(obj, s)
+            why = budget_message(obj, s, sess.too_fast)
         text = (f"{done} steps in {time.perf_counter() - self._t0:.2f} s; "
                 f"{s.num_points:,} points, t = {s.time:.1f} s")
         if why:
@@ -485,7 +489,7 @@ class VELOGROW_OT_step(_Guarded, bpy.types.Operator):
         text = (f"{done} steps in {time.perf_counter() - t0:.2f} s; "
                 f"{s.num_points:,} points, t = {s.time:.1f} s")
         if sess.over_budget:
-            text = (f"stopped after {done} of {self.count} steps: " + budget_message(obj, s))
+            text = (f"stopped after {done} of {self.count} steps: " + budget_message(obj, s, sess.too_fast))
         self.report({'INFO'}, text)
         return {'FINISHED'}
 
@@ -554,7 +558,7 @@ class VELOGROW_OT_bake_sequence(_Guarded, bpy.types.Operator):
                 s = sess.surface
                 if k and sess.over_budget:
                     # The growth stopped short of this frame's steps: no more frames.
-                    budget = budget_message(obj, s)
+                    budget = budget_message(obj, s, sess.too_fast)
                     break
                 me = bridge.mesh_from_baked(f"{obj.name} {k:03d}", s.to_mesh(), s)
                 o = bpy.data.objects.new(me.name, me)

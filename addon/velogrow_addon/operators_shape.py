@@ -363,6 +363,10 @@ class BranchGrowth:
     def over_budget(self):
         return getattr(self.inner, "over_budget", False)
 
+    @property
+    def too_fast(self):
+        return getattr(self.inner, "too_fast", False)
+
     def add(self, branch):
         self.branches.append(branch)
 

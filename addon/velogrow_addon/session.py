@@ -33,6 +33,7 @@ class FreeGrowth:
     kind = "free"
     finished = False
     over_budget = False  #: the last batch stopped at the point budget
+    too_fast = False  #: ... because one step would have grown the surface past it
 
     def __init__(self, surface):
         self.surface = surface
@@ -41,7 +42,7 @@ class FreeGrowth:
         """Up to n steps (``step(surface)`` does one; default Surface.step)."""
         t0 = time.perf_counter()
         done = 0
-        self.over_budget = False  # a raised budget lets a stopped growth go on
+        self.over_budget = self.too_fast = False  # a raised budget lets a stopped growth go on
         vg = native.load()
         while done < n and not stop.is_set():
             if step is None:
@@ -54,6 +55,7 @@ class FreeGrowth:
                                            stop=stop.is_set)
                 except vg.PointLimitError:
                     self.over_budget = True
+                    self.too_fast = 2 * self.surface.num_points <= (max_points or vg.MAX_POINTS)
                     break
                 if st.steps == 0:
                     break
@@ -295,6 +297,11 @@ class Session:
     def over_budget(self):
         """The last batch stopped at the point budget."""
         return bool(getattr(self.program, "over_budget", False))
+
+    @property
+    def too_fast(self):
+        """It stopped well below the budget: the next step alone would pass it."""
+        return bool(getattr(self.program, "too_fast", False))
 
     def continue_freely(self):
         """After a finished recipe: further runs are free growth."""

@@ -53,6 +53,10 @@ def _stop_reason(obj, sess):
     # Stop before the budget is exceeded, predicting the next batch from the
     # growth of the last one (and at least 5%).
     growth = max(getattr(sess, "batch_growth", 1.0), 1.05)
+    if getattr(sess.program, "too_fast", False):
+        return (f"the next step alone would grow the surface from {s.num_points:,} points past "
+                f"the point budget ({props.max_points:,}): lower the speeds, or raise the "
+                "budget under Run")
     if getattr(sess.program, "over_budget", False) or s.num_points * growth > props.max_points:
         return (f"point budget reached: {s.num_points:,} points (budget "
                 f"{props.max_points:,}); raise it under Run to continue")

@@ -382,7 +382,7 @@ def test_a_single_step_that_would_pass_the_budget_is_refused_before_it_runs(clea
     assert bpy.ops.velogrow.inflate(speed=100.0) == {'FINISHED'}
     before = sess.surface.to_bytes()
     assert bpy.ops.velogrow.step(count=1) == {'FINISHED'}
-    assert "point budget reached" in capfd.readouterr().out
+    assert "the next step alone would grow the surface" in capfd.readouterr().out
     assert sess.surface.steps_done == 0
     assert sess.surface.to_bytes() == before
     assert addon.bridge.stored_state(obj) == before
