@@ -3,6 +3,9 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <array>
+#include <vector>
+
 #include "claim.hpp"
 #include "common.hpp"
 #include "velogrow/auto/petri_net.hpp"
@@ -115,6 +118,43 @@ void bind_petri(py::module_ &m) {
                                    d[py::str(n.transition(t).name)] = n.fire_counts()[t];
                                return d;
                              })
+      .def(
+          "_state",
+          [](const PetriNet &n) {
+            const NetState st = n.state();
+            std::vector<std::array<float, 3>> refs;
+            for (const glm::vec3 &c : st.reference)
+              refs.push_back({c.x, c.y, c.z});
+            return py::make_tuple(
+                st.started, st.tokens, st.ages, st.entered_time, st.fired, refs,
+                std::vector<int>(st.has_reference.begin(), st.has_reference.end()));
+          },
+          "The running state as a tuple of lists (for pickling).")
+      .def(
+          "_restore",
+          [](PetriNet &n, const py::tuple &t) {
+            if (t.size() != 7)
+              throw InvalidInput("a net state has 7 fields, got " + std::to_string(t.size()));
+            NetState st;
+            try {
+              st.started = t[0].cast<bool>();
+              st.tokens = t[1].cast<std::vector<int>>();
+              st.ages = t[2].cast<std::vector<int64_t>>();
+              st.entered_time = t[3].cast<std::vector<double>>();
+              st.fired = t[4].cast<std::vector<int64_t>>();
+              for (const auto &c : t[5].cast<std::vector<std::array<float, 3>>>())
+                st.reference.push_back({c[0], c[1], c[2]});
+              for (int f : t[6].cast<std::vector<int>>()) {
+                if (f != 0 && f != 1)
+                  throw InvalidInput("a net state's reference flags must be 0 or 1");
+                st.has_reference.push_back(static_cast<uint8_t>(f));
+              }
+            } catch (const py::cast_error &) {
+              throw InvalidInput("a net state holds a value of the wrong type");
+            }
+            n.restore(st);
+          },
+          "Puts back a state from _state() of a net of the same structure.")
       .def(
           "analyze",
           [](const PetriNet &n, int64_t max_markings, int cap) {

@@ -39,6 +39,7 @@ surface: :func:`run` steps a surface and advances them all.
 
 from __future__ import annotations
 
+import copy
 import inspect
 import json
 import pathlib
@@ -175,6 +176,10 @@ class PetriNet:
 
     def __init__(self, spec: Spec, name: Optional[str] = None):
         d = _load(spec)
+        try:  # what pickling rebuilds the net from
+            self._spec = copy.deepcopy(dict(d))
+        except Exception:  # an exotic parameter object: pickling will say so
+            self._spec = d
         extra = set(d) - {"name", "places", "transitions"}
         if extra:
             raise _bad(f"net: unknown key(s) {sorted(extra)} (expected name, places, transitions)")
@@ -355,9 +360,19 @@ class PetriNet:
             return self.start(s)
         return self._enter_places(s, self._net.advance(s))
 
+    def __reduce__(self):
+        # Rebuilt from its (validated) spec, then its running state put back.
+        return (_net_from_pickle, (self._spec, self.name, self._net._state()))
+
     def __repr__(self) -> str:
         return (f"PetriNet({self.name!r}, places={self.places}, "
                 f"transitions={self.transitions}, marked={self.marked})")
+
+
+def _net_from_pickle(spec, name, state) -> PetriNet:
+    net = PetriNet(spec, name)
+    net._net._restore(state)
+    return net
 
 
 def run(s, nets: Union[PetriNet, Iterable[PetriNet]], steps: int, until_finished: bool = False,

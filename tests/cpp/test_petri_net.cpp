@@ -162,3 +162,40 @@ TEST(PetriNet, ValidationNamesTheProblem) {
   net.add_place("c", true);
   EXPECT_THROW(net.validate(), InvalidInput);
 }
+
+TEST(PetriNet, AStateRestoredIntoATwinNetRunsOnTheSame) {
+  auto build = [] {
+    PetriNet net;
+    const int a = net.add_place("a", true);
+    const int b = net.add_place("b");
+    const int c = net.add_place("c");
+    net.add_transition(arc("t1", TransitionKind::Soft, a, b));
+    net.add_transition(arc("t2", TransitionKind::Timed, b, c, 3));
+    return net;
+  };
+  Surface s = make_sphere(3.0f, Params{});
+  PetriNet net = build();
+  net.start();
+  net.advance(s);
+  net.advance(s); // b marked for one step
+  PetriNet twin = build();
+  twin.restore(net.state());
+  EXPECT_EQ(twin.marking(), net.marking());
+  EXPECT_EQ(twin.ages(), net.ages());
+  for (int k = 0; k < 3; ++k)
+    EXPECT_EQ(twin.advance(s), net.advance(s)) << k;
+  EXPECT_TRUE(twin.finished());
+  EXPECT_EQ(twin.fire_counts(), net.fire_counts());
+  // A state of another shape, or with a negative count, is refused.
+  NetState bad = net.state();
+  bad.tokens.pop_back();
+  EXPECT_THROW(twin.restore(bad), InvalidInput);
+  bad = net.state();
+  bad.ages[0] = -1;
+  EXPECT_THROW(twin.restore(bad), InvalidInput);
+  // A net not started has no state.
+  bad = net.state();
+  bad.started = false;
+  EXPECT_THROW(twin.restore(bad), InvalidInput);
+  EXPECT_EQ(twin.marking(), net.marking()); // refused states changed nothing
+}

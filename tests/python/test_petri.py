@@ -188,3 +188,39 @@ def test_a_condition_on_a_misspelt_channel_is_refused_when_the_net_starts():
     spec["transitions"][2]["selection"] = "painted"
     s.set_channel("painted", np.ones(s.num_points, np.float32))
     PetriNet(spec).start(s)
+
+
+def test_a_running_net_pickles_and_goes_on_the_same():
+    import pickle
+    s = vg.Surface.sphere(6.0)
+    net = PetriNet(tower(3))
+    run(s, net, 2)
+    assert net.marked == ["S3"]
+    copy_s, copy_net = s.copy(), pickle.loads(pickle.dumps(net))
+    assert copy_net.marked == net.marked and copy_net.fire_counts == net.fire_counts
+    assert copy_net._net._state() == net._net._state()
+    run(s, net, 4)
+    run(copy_s, copy_net, 4)
+    assert copy_net.marked == net.marked == ["S4"]
+    assert copy_net.fire_counts == net.fire_counts
+    assert copy_s.to_bytes() == s.to_bytes()
+    # A net not yet started comes back not started.
+    fresh = pickle.loads(pickle.dumps(PetriNet(tower(3))))
+    assert fresh.marked == [] and not fresh._net.started
+
+
+@pytest.mark.parametrize("field, value, words", [
+    (1, [1, -1, 0, 0], "negative count"),
+    (1, [1, 0], "tokens has 2 entries, the net needs 4"),
+    (3, [0.0, float("nan"), 0.0, 0.0], "non-finite entry time"),
+    (6, [0, 2, 0], "0 or 1"),
+    (2, ["old", 0, 0, 0], "wrong type"),
+])
+def test_a_tampered_net_state_is_refused(field, value, words):
+    s = vg.Surface.sphere(6.0)
+    net = PetriNet(tower(3))
+    run(s, net, 1)
+    state = list(net._net._state())
+    state[field] = value
+    with pytest.raises(vg.InvalidInputError, match=words):
+        PetriNet(tower(3))._net._restore(tuple(state))

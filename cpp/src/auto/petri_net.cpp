@@ -194,6 +194,51 @@ std::vector<int> PetriNet::start(double time) {
   return entered;
 }
 
+namespace {
+// The size a state's arrays must have: `n` once started, else 0.
+std::size_t started_or(bool started, std::size_t n) {
+  return started ? n : 0;
+}
+} // namespace
+
+NetState PetriNet::state() const {
+  return {started_, tokens_, age_steps_, entered_time_, fired_, reference_, has_reference_};
+}
+
+void PetriNet::restore(const NetState &st) {
+  const std::size_t np = started_or(st.started, places_.size());
+  const std::size_t nt = started_or(st.started, transitions_.size());
+  const auto sized = [](const char *what, std::size_t got, std::size_t want) {
+    if (got != want)
+      throw InvalidInput(std::string("a net state's ") + what + " has " + std::to_string(got) +
+                         " entries, the net needs " + std::to_string(want));
+  };
+  sized("tokens", st.tokens.size(), np);
+  sized("ages", st.ages.size(), np);
+  sized("entry times", st.entered_time.size(), np);
+  sized("fire counts", st.fired.size(), nt);
+  sized("references", st.reference.size(), nt);
+  sized("reference flags", st.has_reference.size(), nt);
+  for (std::size_t p = 0; p < np; ++p)
+    if (st.tokens[p] < 0 || st.ages[p] < 0 || !std::isfinite(st.entered_time[p]))
+      throw InvalidInput("a net state's place '" + places_[p].name +
+                         "' has a negative count or a non-finite entry time");
+  for (std::size_t k = 0; k < nt; ++k) {
+    const glm::vec3 &c = st.reference[k];
+    if (st.fired[k] < 0 || st.has_reference[k] > 1 || !std::isfinite(c.x) || !std::isfinite(c.y) ||
+        !std::isfinite(c.z))
+      throw InvalidInput("a net state's transition '" + transitions_[k].name +
+                         "' has a negative fire count or a bad reference");
+  }
+  started_ = st.started;
+  tokens_ = st.tokens;
+  age_steps_ = st.ages;
+  entered_time_ = st.entered_time;
+  fired_ = st.fired;
+  reference_ = st.reference;
+  has_reference_ = st.has_reference;
+}
+
 void PetriNet::capture_references(const Surface &s) {
   if (!started_)
     return;

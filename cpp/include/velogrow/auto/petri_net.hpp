@@ -74,6 +74,19 @@ struct NetAnalysis {
   int64_t markings = 0;         ///< distinct reachable markings explored
 };
 
+/// What start() and advance() change: a running net's marking, ages, entry
+/// times, fire counts and reference centroids (per place, per place, per
+/// place, per transition, per transition). Empty before start().
+struct NetState {
+  bool started = false;
+  std::vector<int> tokens;
+  std::vector<int64_t> ages;
+  std::vector<double> entered_time;
+  std::vector<int64_t> fired;
+  std::vector<glm::vec3> reference;
+  std::vector<uint8_t> has_reference;
+};
+
 class PetriNet {
 public:
   /// Adds a place. Throws InvalidInput on an empty or duplicate name.
@@ -117,6 +130,14 @@ public:
   bool finished() const;
   /// Times each transition has fired since start().
   const std::vector<int64_t> &fire_counts() const { return fired_; }
+
+  /// The running state, to copy or store (a pickled net).
+  NetState state() const;
+  /// Puts a state taken from a net of the same places and transitions back.
+  /// Throws InvalidInput (naming the field) when a size does not match, a
+  /// count is negative, a time or centroid is not finite, or a net not
+  /// started has any state.
+  void restore(const NetState &state);
 
   /// Evaluates a query on a surface: false when the selection or channel
   /// does not exist or selects nothing. `elapsed` is for ElapsedTime,
