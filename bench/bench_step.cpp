@@ -9,10 +9,12 @@
 //
 // For A/B comparisons of the step (same input, one phase at a time):
 //   build/bench_step --grow N --save FILE     grow a sphere to N points, save it
-//   build/bench_step --load FILE [--steps K] [--threads T]
+//   build/bench_step --load FILE [--steps K] [--threads T] [--max-points M]
 // steps the saved surface K times (20) with the inflation velocities and
 // prints each step's ms, the minimum and the median, and a hash of the final
 // positions and edges: two builds whose hashes agree stepped bit-identically.
+// --max-points passes that limit to every step (sim/growth_limit.hpp): near
+// the surface's size it measures the growth estimate and the kept copy.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -26,6 +28,7 @@
 #include <glm/geometric.hpp>
 
 #include "velogrow/io/surface_file.hpp"
+#include "velogrow/sim/growth_limit.hpp"
 #include "velogrow/sim/parallel.hpp"
 #include "velogrow/sim/reorder.hpp"
 #include "velogrow/surface/check.hpp"
@@ -104,7 +107,7 @@ uint64_t fingerprint(const Surface &s) {
   return h;
 }
 
-int step_saved(const std::string &path, int steps, int threads) {
+int step_saved(const std::string &path, int steps, int threads, int64_t max_points) {
   Surface s = load_surface(path);
   Params p = s.params();
   p.threads = threads;
@@ -112,9 +115,11 @@ int step_saved(const std::string &path, int steps, int threads) {
   std::vector<double> ms;
   std::printf("%s: %d points, %d threads\n  ms/step:", path.c_str(), s.num_points(),
               resolve_threads(threads));
+  StepLimits limits;
+  limits.max_points = max_points;
   for (int k = 0; k < steps; ++k) {
     set_inflation(s);
-    ms.push_back(s.step().ms_total);
+    ms.push_back(s.step(1, limits).ms_total);
     std::printf(" %.2f", ms.back());
   }
   std::sort(ms.begin(), ms.end());
@@ -129,6 +134,7 @@ int main(int argc, char **argv) {
   bool quick = false, direct = false, sorted = false;
   std::string load, save;
   int grow = 0, steps = 20, threads = 1;
+  int64_t max_points = kMaxPoints;
   for (int a = 1; a < argc; ++a) {
     quick |= std::strcmp(argv[a], "--quick") == 0;
     direct |= std::strcmp(argv[a], "--direct") == 0;
@@ -144,6 +150,8 @@ int main(int argc, char **argv) {
       steps = std::max(1, std::atoi(argv[++a]));
     else if (has_value && std::strcmp(argv[a], "--threads") == 0)
       threads = std::atoi(argv[++a]);
+    else if (has_value && std::strcmp(argv[a], "--max-points") == 0)
+      max_points = std::atoll(argv[++a]);
   }
   try {
     if (grow > 0 && !save.empty()) {
@@ -153,7 +161,7 @@ int main(int argc, char **argv) {
       return 0;
     }
     if (!load.empty())
-      return step_saved(load, steps, threads);
+      return step_saved(load, steps, threads, max_points);
   } catch (const std::exception &e) {
     std::fprintf(stderr, "bench_step: %s\n", e.what());
     return 2;
