@@ -1,7 +1,6 @@
 #include "velogrow/ops/active.hpp"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <limits>
 

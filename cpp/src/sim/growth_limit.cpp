@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <limits>
 
 #include <glm/geometric.hpp>
@@ -11,8 +10,6 @@
 #include "velogrow/surface/surface.hpp"
 
 namespace velogrow {
-
-namespace {} // namespace
 
 void validate(const StepLimits &limits) {
   if (limits.max_points < 1 || limits.max_points > kMaxPoints)

@@ -5,7 +5,6 @@
 #include <functional>
 #include <limits>
 #include <numeric>
-#include <sstream>
 #include <string>
 #include <unordered_map>
 #include <utility>

@@ -1,7 +1,6 @@
 #include "velogrow/surface/precision.hpp"
 
 #include <cmath>
-#include <cstdio>
 #include <string>
 
 #include "velogrow/core/errors.hpp"

@@ -5,7 +5,6 @@
 #include <cmath>
 #include <limits>
 #include <map>
-#include <sstream>
 #include <vector>
 
 #include <glm/geometric.hpp>
