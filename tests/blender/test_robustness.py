@@ -373,9 +373,10 @@ def test_a_linked_duplicate_gets_its_own_mesh_when_operated(clean_scene, addon, 
 
 def test_a_single_step_that_would_pass_the_budget_is_refused_before_it_runs(clean_scene, addon,
                                                                            capfd):
-    # At speed 100 one step carries the sphere 10 m out: about 100 times its
-    # area. The core refuses it before it starts (a copy-and-undo would first
-    # grow it, which took minutes at larger budgets).
+    # At speed 100 one step carries the sphere 10 spacings (2 m) out: about 9
+    # times its area. The core refuses it before it starts. The add-on's own
+    # copy-and-undo, kept only above half the budget, let this step grow 642
+    # points to 5,429 past a budget of 3,210.
     obj, sess = growth(addon, "SPHERE", size=2.0, spacing=0.2)
     budget = 5 * sess.surface.num_points
     obj.velogrow.max_points = budget
