@@ -189,12 +189,7 @@ def _status(context, obj, text=None):
 
 
 def budget_message(obj, s, too_fast=False):
-    if too_fast:
-        return (f"the next step alone would grow the surface from {s.num_points:,} points past "
-                f"the point budget ({obj.velogrow.max_points:,}): lower the speeds, or raise "
-                "the budget under Run")
-    return (f"point budget reached: {s.num_points:,} points (budget "
-            f"{obj.velogrow.max_points:,}); raise it under Run to continue")
+    return tick_mod.budget_text(s.num_points, obj.velogrow.max_points, too_fast)
 
 
 class _ModalRun:
@@ -489,7 +484,8 @@ class VELOGROW_OT_step(_Guarded, bpy.types.Operator):
         text = (f"{done} steps in {time.perf_counter() - t0:.2f} s; "
                 f"{s.num_points:,} points, t = {s.time:.1f} s")
         if sess.over_budget:
-            text = (f"stopped after {done} of {self.count} steps: " + budget_message(obj, s, sess.too_fast))
+            text = (f"stopped after {done} of {self.count} steps: "
+                    + budget_message(obj, s, sess.too_fast))
         self.report({'INFO'}, text)
         return {'FINISHED'}
 

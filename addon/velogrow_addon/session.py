@@ -54,6 +54,7 @@ class FreeGrowth:
                                                              vg.MAX_POINTS),
                                            stop=stop.is_set)
                 except vg.PointLimitError:
+                    # Refused under half the budget: that step alone was too big.
                     self.over_budget = True
                     self.too_fast = 2 * self.surface.num_points <= (max_points or vg.MAX_POINTS)
                     break

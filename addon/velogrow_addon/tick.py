@@ -53,14 +53,20 @@ def _stop_reason(obj, sess):
     # Stop before the budget is exceeded, predicting the next batch from the
     # growth of the last one (and at least 5%).
     growth = max(getattr(sess, "batch_growth", 1.0), 1.05)
-    if getattr(sess.program, "too_fast", False):
-        return (f"the next step alone would grow the surface from {s.num_points:,} points past "
-                f"the point budget ({props.max_points:,}): lower the speeds, or raise the "
-                "budget under Run")
     if getattr(sess.program, "over_budget", False) or s.num_points * growth > props.max_points:
-        return (f"point budget reached: {s.num_points:,} points (budget "
-                f"{props.max_points:,}); raise it under Run to continue")
+        return budget_text(s.num_points, props.max_points,
+                           getattr(sess.program, "too_fast", False))
     return ""
+
+
+def budget_text(points, budget, too_fast=False):
+    """Why a run stopped at the point budget: reached, or (too_fast) refused a
+    step that alone would pass it."""
+    if too_fast:
+        return (f"the next step alone would grow the surface from {points:,} points past "
+                f"the point budget ({budget:,}): lower the speeds, or raise the budget under Run")
+    return (f"point budget reached: {points:,} points (budget {budget:,}); raise it under Run "
+            "to continue")
 
 
 def _stream(obj, sess, report):
