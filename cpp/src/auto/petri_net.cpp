@@ -106,7 +106,7 @@ int PetriNet::add_place(const std::string &name, bool initial) {
     if (p.name == name)
       throw InvalidInput("duplicate place name '" + name + "'");
   places_.push_back({name, initial});
-  started_ = false;
+  st_.started = false;
   return num_places() - 1;
 }
 
@@ -139,7 +139,7 @@ int PetriNet::add_transition(const Transition &t) {
   transitions_.push_back(t);
   if (t.kind == TransitionKind::Conditional && t.query.kind == QueryKind::MeanHeight)
     transitions_.back().query.axis = glm::normalize(t.query.axis);
-  started_ = false;
+  st_.started = false;
   return num_transitions() - 1;
 }
 
@@ -178,19 +178,19 @@ void PetriNet::validate() const {
 std::vector<int> PetriNet::start(double time) {
   validate();
   const std::size_t n = places_.size();
-  tokens_.assign(n, 0);
-  age_steps_.assign(n, 0);
-  entered_time_.assign(n, time);
-  fired_.assign(transitions_.size(), 0);
-  reference_.assign(transitions_.size(), glm::vec3(0.0f));
-  has_reference_.assign(transitions_.size(), 0);
+  st_.tokens.assign(n, 0);
+  st_.ages.assign(n, 0);
+  st_.entered_time.assign(n, time);
+  st_.fired.assign(transitions_.size(), 0);
+  st_.reference.assign(transitions_.size(), glm::vec3(0.0f));
+  st_.has_reference.assign(transitions_.size(), 0);
   std::vector<int> entered;
   for (int p = 0; p < num_places(); ++p)
     if (places_[p].initial) {
-      tokens_[p] = 1;
+      st_.tokens[p] = 1;
       entered.push_back(p);
     }
-  started_ = true;
+  st_.started = true;
   return entered;
 }
 
@@ -202,7 +202,7 @@ std::size_t started_or(bool started, std::size_t n) {
 } // namespace
 
 NetState PetriNet::state() const {
-  return {started_, tokens_, age_steps_, entered_time_, fired_, reference_, has_reference_};
+  return st_;
 }
 
 void PetriNet::restore(const NetState &st) {
@@ -230,45 +230,39 @@ void PetriNet::restore(const NetState &st) {
       throw InvalidInput("a net state's transition '" + transitions_[k].name +
                          "' has a negative fire count or a bad reference");
   }
-  started_ = st.started;
-  tokens_ = st.tokens;
-  age_steps_ = st.ages;
-  entered_time_ = st.entered_time;
-  fired_ = st.fired;
-  reference_ = st.reference;
-  has_reference_ = st.has_reference;
+  st_ = st;
 }
 
 void PetriNet::capture_references(const Surface &s) {
-  if (!started_)
+  if (!st_.started)
     return;
   for (std::size_t t = 0; t < transitions_.size(); ++t) {
     const Transition &tr = transitions_[t];
-    if (has_reference_[t] || tr.kind != TransitionKind::Conditional ||
+    if (st_.has_reference[t] || tr.kind != TransitionKind::Conditional ||
         tr.query.kind != QueryKind::MeanDisplacement)
       continue;
     const bool marked =
-        std::any_of(tr.inputs.begin(), tr.inputs.end(), [&](int p) { return tokens_[p] > 0; });
+        std::any_of(tr.inputs.begin(), tr.inputs.end(), [&](int p) { return st_.tokens[p] > 0; });
     glm::vec3 c;
     if (marked && centroid(tr.query, s, c)) {
-      reference_[t] = c;
-      has_reference_[t] = 1;
+      st_.reference[t] = c;
+      st_.has_reference[t] = 1;
     }
   }
 }
 
 std::vector<int> PetriNet::advance(const Surface &s) {
-  if (!started_)
+  if (!st_.started)
     start(s.time());
   capture_references(s);
   for (std::size_t p = 0; p < places_.size(); ++p)
-    if (tokens_[p] > 0)
-      ++age_steps_[p];
+    if (st_.tokens[p] > 0)
+      ++st_.ages[p];
   // Transitions see the marking from before this step's firings, so a
   // token crosses one transition per step (thesis figure 5.25: S2 and S3
   // act on consecutive steps); `live` tracks what earlier firings consumed.
-  const std::vector<int> before = tokens_;
-  std::vector<int> live = tokens_;
+  const std::vector<int> before = st_.tokens;
+  std::vector<int> live = st_.tokens;
   std::vector<int> produced(places_.size(), 0);
   std::vector<int> entered;
   for (std::size_t t = 0; t < transitions_.size(); ++t) {
@@ -286,13 +280,13 @@ std::vector<int> PetriNet::advance(const Surface &s) {
       break;
     case TransitionKind::Timed:
       fire = std::any_of(ready.begin(), ready.end(),
-                         [&](int p) { return age_steps_[p] >= tr.delay_steps; });
+                         [&](int p) { return st_.ages[p] >= tr.delay_steps; });
       break;
     case TransitionKind::Conditional: {
       double elapsed = 0.0;
       for (int p : ready)
-        elapsed = std::max(elapsed, s.time() - entered_time_[p]);
-      fire = evaluate(tr.query, s, elapsed, has_reference_[t] ? &reference_[t] : nullptr);
+        elapsed = std::max(elapsed, s.time() - st_.entered_time[p]);
+      fire = evaluate(tr.query, s, elapsed, st_.has_reference[t] ? &st_.reference[t] : nullptr);
       break;
     }
     }
@@ -305,30 +299,30 @@ std::vector<int> PetriNet::advance(const Surface &s) {
       if (std::find(entered.begin(), entered.end(), p) == entered.end())
         entered.push_back(p);
     }
-    ++fired_[t];
-    has_reference_[t] = 0;
+    ++st_.fired[t];
+    st_.has_reference[t] = 0;
   }
   for (std::size_t p = 0; p < places_.size(); ++p) {
-    tokens_[p] = live[p] + produced[p];
-    if (produced[p] > 0 || tokens_[p] == 0) {
-      age_steps_[p] = 0;
-      entered_time_[p] = s.time();
+    st_.tokens[p] = live[p] + produced[p];
+    if (produced[p] > 0 || st_.tokens[p] == 0) {
+      st_.ages[p] = 0;
+      st_.entered_time[p] = s.time();
     }
   }
   // A transition whose input was re-entered measures displacement afresh.
   for (std::size_t t = 0; t < transitions_.size(); ++t)
     for (int p : transitions_[t].inputs)
       if (produced[p] > 0)
-        has_reference_[t] = 0;
+        st_.has_reference[t] = 0;
   return entered;
 }
 
 bool PetriNet::finished() const {
-  if (!started_)
+  if (!st_.started)
     return false;
   for (const auto &tr : transitions_)
     for (int p : tr.inputs)
-      if (tokens_[p] > 0)
+      if (st_.tokens[p] > 0)
         return false;
   return true;
 }

@@ -122,14 +122,14 @@ public:
   void capture_references(const Surface &s);
 
   /// Tokens per place.
-  const std::vector<int> &marking() const { return tokens_; }
+  const std::vector<int> &marking() const { return st_.tokens; }
   /// Steps each place has been marked for (0 on entry).
-  const std::vector<int64_t> &ages() const { return age_steps_; }
-  bool started() const { return started_; }
+  const std::vector<int64_t> &ages() const { return st_.ages; }
+  bool started() const { return st_.started; }
   /// A place with no outgoing transition is marked and nothing can fire.
   bool finished() const;
   /// Times each transition has fired since start().
-  const std::vector<int64_t> &fire_counts() const { return fired_; }
+  const std::vector<int64_t> &fire_counts() const { return st_.fired; }
 
   /// The running state, to copy or store (a pickled net).
   NetState state() const;
@@ -165,13 +165,7 @@ private:
 
   std::vector<Place> places_;
   std::vector<Transition> transitions_;
-  std::vector<int> tokens_;
-  std::vector<int64_t> age_steps_;
-  std::vector<double> entered_time_;
-  std::vector<int64_t> fired_;
-  std::vector<glm::vec3> reference_;
-  std::vector<uint8_t> has_reference_;
-  bool started_ = false;
+  NetState st_; // what start() and advance() change
 };
 
 /// Parses "soft" | "timed" | "conditional"; throws InvalidInput naming it.
