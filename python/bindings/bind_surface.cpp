@@ -165,16 +165,6 @@ loose parts are kept).)doc")
                                return s.steps_done();
                              })
       .def_property(
-          "params",
-          [](const Surface &s) {
-            SurfaceClaim claim(s);
-            return s.params();
-          },
-          [](Surface &s, const Params &p) {
-            SurfaceClaim claim(s);
-            s.set_params(p);
-          })
-      .def_property(
           "positions",
           [](const Surface &s) {
             SurfaceClaim claim(s);

@@ -7,6 +7,7 @@ namespace velogrow::py_bind {
 void bind_errors(py::module_ &m);
 void bind_params(py::module_ &m);
 void bind_surface(py::module_ &m);
+void bind_surface_params(py::module_ &m);
 void bind_io(py::module_ &m);
 void bind_ops(py::module_ &m);
 void bind_bake(py::module_ &m);
@@ -19,6 +20,7 @@ PYBIND11_MODULE(_core, m) {
   velogrow::py_bind::bind_errors(m);
   velogrow::py_bind::bind_params(m);
   velogrow::py_bind::bind_surface(m);
+  velogrow::py_bind::bind_surface_params(m);
   velogrow::py_bind::bind_io(m);
   velogrow::py_bind::bind_ops(m);
   velogrow::py_bind::bind_bake(m);

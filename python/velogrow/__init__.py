@@ -25,6 +25,7 @@ from ._core import (
     PointLimitError,
     StepStats,
     Surface,
+    SurfaceParams,
     VelogrowError,
 )
 
@@ -46,6 +47,7 @@ __all__ = [
     "PointLimitError",
     "StepStats",
     "Surface",
+    "SurfaceParams",
     "VelogrowError",
     "__version__",
     "PetriNet",

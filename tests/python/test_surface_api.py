@@ -2,6 +2,7 @@
 
 import copy
 import pathlib
+import pickle
 
 import numpy as np
 import pytest
@@ -142,6 +143,53 @@ def test_params_keyword_only_and_fields():
         vg.Params(0.3, 0.7)  # keyword-only
     s = vg.Surface.sphere(3.0, p)
     assert s.params.r_max == pytest.approx(0.7)
+
+
+def test_params_field_set_on_the_surface_changes_its_steps():
+    # s.params returned a copy, so this line changed nothing and the surface
+    # went on stepping at dt = 0.1.
+    s = vg.Surface.sphere(3.0)
+    s.params.dt = 0.05
+    s.params.threads = 1
+    assert (s.params.dt, s.params.threads) == (pytest.approx(0.05), 1)
+    s.velocities = s.normals.copy()
+    s.step(2)
+    assert s.time == pytest.approx(0.1)
+    # The old pattern still works: a view is taken, changed and assigned.
+    p = s.params
+    p.dt = 0.2
+    s.params = p
+    assert s.params.dt == pytest.approx(0.2)
+
+
+def test_params_field_set_is_validated_and_changes_nothing_when_refused():
+    s = vg.Surface.sphere(3.0)
+    before = s.params.copy()
+    with pytest.raises(vg.InvalidInputError, match=r"r_max = 0.6 .*assign a whole Params"):
+        s.params.r_max = 0.6  # under 2 x r_min
+    with pytest.raises(vg.InvalidInputError, match=r"Params.dt = nan"):
+        s.params.dt = float("nan")
+    with pytest.raises(TypeError):
+        s.params.dt = "fast"
+    assert s.params == before
+
+
+def test_params_view_copies_detach_and_convert_to_params():
+    s = vg.Surface.sphere(3.0)
+    s.params.dt = 0.25
+    view = s.params
+    assert isinstance(view, vg.SurfaceParams)
+    detached = [view.copy(), copy.copy(view), copy.deepcopy(view), vg.Params(view),
+                pickle.loads(pickle.dumps(view))]
+    for d in detached:
+        assert type(d) is vg.Params and d.dt == pytest.approx(0.25)
+    s.params.dt = 0.5
+    assert all(d.dt == pytest.approx(0.25) for d in detached)
+    assert view.dt == pytest.approx(0.5)  # the view follows the surface
+    t = vg.Surface.sphere(2.0, params=view)  # converts where a Params is taken
+    assert t.params == s.params
+    t.params.dt = 0.125
+    assert s.params.dt == pytest.approx(0.5)  # t got a copy, not s's parameters
 
 
 @pytest.mark.parametrize("spacing", [1e-7, 2e9, 1e19])
