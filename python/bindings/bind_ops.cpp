@@ -42,6 +42,9 @@ Center center_of(const py::handle &obj) {
       throw InvalidInput("center index " + std::to_string(*v) + " is out of range");
     return static_cast<int32_t>(*v);
   }
+  if (real_of(obj)) // 3.0 is neither; it read "must have shape (3,), got ()"
+    throw InvalidType("center must be a point index (an int) or an (x, y, z) position, got " +
+                      py::repr(obj).cast<std::string>());
   return vec3_of(obj, "center");
 }
 

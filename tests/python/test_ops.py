@@ -33,6 +33,10 @@ def test_center_index_or_position_and_bad_inputs():
     assert i == np.argmin(np.linalg.norm(s.positions - [0.2, 0.1, 5.0], axis=1))
     with pytest.raises(vg.InvalidInputError):
         vg.ops.gaussian(s, center=s.num_points)
+    # A float is neither an index nor a position (it said "must have shape (3,), got ()").
+    with pytest.raises(vg.InvalidTypeError, match=r"point index \(an int\).*got 3\.0"):
+        vg.ops.snap(s, 3.0)
+    assert vg.ops.snap(s, np.int64(3)) == 3
     with pytest.raises(ValueError):
         vg.ops.thorn(s, center=0, radius=-1.0)
     with pytest.raises(ValueError):
