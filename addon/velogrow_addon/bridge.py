@@ -177,8 +177,19 @@ def close_all():
 # --- units ----------------------------------------------------------------------
 
 
+def world_inverse(obj):
+    """obj.matrix_world inverted; SessionError naming the object when it has none."""
+    try:
+        return obj.matrix_world.inverted()
+    except ValueError:  # "Matrix.invert(ed): matrix does not have an inverse"
+        scale = ", ".join(f"{v:g}" for v in obj.matrix_world.to_scale())
+        raise SessionError(f"'{obj.name}' is flattened (world scale {scale}), so a point or "
+                           "direction cannot be placed on it: give its scale (and its parents') "
+                           "non-zero values") from None
+
+
 def world_to_local(obj, location):
-    return np.asarray(obj.matrix_world.inverted() @ Vector(location), dtype=np.float32)
+    return np.asarray(world_inverse(obj) @ Vector(location), dtype=np.float32)
 
 
 def local_to_world(obj, location):
@@ -186,7 +197,7 @@ def local_to_world(obj, location):
 
 
 def direction_to_local(obj, direction):
-    d = obj.matrix_world.to_3x3().inverted() @ Vector(direction)
+    d = world_inverse(obj).to_3x3() @ Vector(direction)
     if d.length < 1e-12:
         raise SessionError("the direction has zero length")
     d.normalize()

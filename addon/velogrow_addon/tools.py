@@ -179,7 +179,10 @@ def ray_hit(context, origin, direction, objects=None):
     best = None
     for obj in objects if objects is not None else candidates(context):
         mw = obj.matrix_world
-        inv = mw.inverted()
+        try:
+            inv = bridge.world_inverse(obj)
+        except bridge.SessionError:
+            continue  # flattened to zero scale: no point of it can be hit
         o = inv @ Vector(origin)
         d = (inv.to_3x3() @ Vector(direction))
         if d.length < 1e-12:

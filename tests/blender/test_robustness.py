@@ -165,6 +165,23 @@ def test_world_locations_may_be_far_but_not_absurd(clean_scene, addon):
         bpy.ops.velogrow.gaussian(location=(1e30, 0.0, 0.0))
 
 
+def test_a_flattened_growth_object_names_its_scale(clean_scene, addon):
+    # Scale 0 on an axis has no inverse: the report was Blender's "Matrix.invert(ed): matrix
+    # does not have an inverse".
+    obj, sess = growth(addon, "SPHERE", size=2.0, spacing=0.2)
+    before, scale = sess.surface.to_bytes(), tuple(obj.scale)
+    obj.scale = (scale[0], scale[1], 0.0)
+    bpy.context.view_layer.update()
+    with pytest.raises(RuntimeError, match=r"is flattened \(world scale 0\.2, 0\.2, 0\).*non-zero"):
+        bpy.ops.velogrow.gaussian(location=(0.0, 0.0, 1.0))
+    with pytest.raises(RuntimeError, match="is flattened"):
+        bpy.ops.velogrow.pull(direction_mode='AXIS', direction=(0.0, 0.0, 1.0))
+    assert sess.surface.to_bytes() == before
+    obj.scale = scale
+    bpy.context.view_layer.update()
+    assert bpy.ops.velogrow.gaussian(location=(0.0, 0.0, 1.0)) == {'FINISHED'}
+
+
 def test_speed_colours_survive_huge_and_non_finite_speeds(clean_scene, addon):
     obj, sess = growth(addon, "SPHERE", size=2.0, spacing=0.2)
     s = sess.surface
