@@ -156,6 +156,8 @@ void bind_params(py::module_ &m) {
       .def_readonly("mean_valence", &CheckReport::mean_valence)
       .def_readonly("boundary_points", &CheckReport::boundary_points)
       .def_readonly("components", &CheckReport::components)
+      .def_readonly("crossing_pairs", &CheckReport::crossing_pairs,
+                    "Pairs of triangles crossing each other; -1 unless check(crossings=True).")
       .def_readonly("ok", &CheckReport::ok)
       .def_readonly("problem", &CheckReport::problem)
       .def("__repr__", [](const CheckReport &r) {
@@ -166,6 +168,8 @@ void bind_params(py::module_ &m) {
                ", valence max=" + std::to_string(r.max_valence) +
                " mean=" + std::to_string(r.mean_valence) +
                ", components=" + std::to_string(r.components) +
+               (r.crossing_pairs >= 0 ? ", crossing pairs=" + std::to_string(r.crossing_pairs)
+                                      : std::string()) +
                (r.ok ? ", ok)" : ", FAILED: " + r.problem + ")");
       });
 }

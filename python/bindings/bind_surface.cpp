@@ -379,19 +379,23 @@ loose parts are kept).)doc")
           "Ctrl-C (KeyboardInterrupt) stops the same way, keeping the steps completed.")
       .def(
           "check",
-          [](const Surface &s) {
+          [](const Surface &s, bool crossings) {
             SurfaceClaim claim(s);
-            return check(s);
+            py::gil_scoped_release release;
+            return check(s, crossings);
           },
+          py::arg("crossings") = false,
           "Checks every invariant; raises InvariantError naming the first that fails, else "
-          "returns a CheckReport.")
+          "returns a CheckReport. crossings=True also looks for triangles crossing each other "
+          "(about the cost of a step).")
       .def(
           "measure",
-          [](const Surface &s) {
+          [](const Surface &s, bool crossings) {
             SurfaceClaim claim(s);
-            return measure(s);
+            py::gil_scoped_release release;
+            return measure(s, crossings);
           },
-          "The CheckReport without raising.")
+          py::arg("crossings") = false, "The CheckReport without raising.")
       .def("__repr__", [](const Surface &s) {
         SurfaceClaim claim(s);
         return "<velogrow.Surface points=" + std::to_string(s.num_points()) +

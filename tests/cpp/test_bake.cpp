@@ -29,7 +29,7 @@
 #include "velogrow/bake/baked_mesh.hpp"
 #include "velogrow/bake/mesh_export.hpp"
 #include "velogrow/bake/outermost.hpp"
-#include "velogrow/bake/self_intersections.hpp"
+#include "velogrow/geom/self_intersections.hpp"
 #include "velogrow/core/errors.hpp"
 #include "point_triangle.hpp"
 #include "velogrow/surface/check.hpp"

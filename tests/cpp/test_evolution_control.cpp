@@ -7,7 +7,7 @@
 #include <glm/geometric.hpp>
 
 #include "fixtures.hpp"
-#include "velogrow/bake/self_intersections.hpp"
+#include "velogrow/geom/self_intersections.hpp"
 #include "velogrow/io/surface_file.hpp"
 #include "velogrow/sim/evolution_control.hpp"
 #include "velogrow/sim/grid.hpp"

@@ -406,5 +406,37 @@ TEST(FromMesh, NonManifoldInputThrows) {
   EXPECT_NE(msg.find("orientable"), std::string::npos) << msg;
 }
 
+TEST(FromMesh, CheckWithCrossingsFindsTwoPartsThroughEachOther) {
+  // from_mesh keeps loose parts, even when they pass through each other:
+  // the ordinary check cannot tell, check(s, true) can.
+  for (const float offset : {2.0f, 7.0f}) {
+    const float r = 3.0f;
+    std::vector<glm::vec3> v = {{r, 0, 0},  {-r, 0, 0}, {0, r, 0},
+                                {0, -r, 0}, {0, 0, r},  {0, 0, -r}};
+    std::vector<std::array<int32_t, 3>> f = {{0, 2, 4}, {2, 1, 4}, {1, 3, 4}, {3, 0, 4},
+                                             {2, 0, 5}, {1, 2, 5}, {3, 1, 5}, {0, 3, 5}};
+    for (int k = 0; k < 6; ++k)
+      v.push_back(v[static_cast<std::size_t>(k)] + glm::vec3(offset, 0.0f, 0.0f));
+    for (int k = 0; k < 8; ++k) {
+      const auto &t = f[static_cast<std::size_t>(k)];
+      f.push_back({t[0] + 6, t[1] + 6, t[2] + 6});
+    }
+    const Surface s = from_mesh(v, f, Params{});
+    ASSERT_EQ(s.count_components(), 2);
+    EXPECT_TRUE(check(s).ok);
+    EXPECT_EQ(measure(s).crossing_pairs, -1);
+    const CheckReport m = measure(s, true);
+    if (offset < 2.0f * r) {
+      EXPECT_FALSE(m.ok);
+      EXPECT_GT(m.crossing_pairs, 0);
+      EXPECT_NE(m.problem.find("passes through itself"), std::string::npos) << m.problem;
+      EXPECT_THROW(check(s, true), InvariantError);
+    } else {
+      EXPECT_TRUE(m.ok) << m.problem;
+      EXPECT_EQ(m.crossing_pairs, 0);
+    }
+  }
+}
+
 } // namespace
 } // namespace velogrow

@@ -10,7 +10,7 @@
 #include <glm/geometric.hpp>
 
 #include "fixtures.hpp"
-#include "velogrow/bake/self_intersections.hpp"
+#include "velogrow/geom/self_intersections.hpp"
 #include "velogrow/core/errors.hpp"
 #include "velogrow/io/surface_file.hpp"
 #include "velogrow/sim/resample.hpp"

@@ -363,6 +363,32 @@ def test_measure_and_check_report_fields():
     assert m.waist_edges == 0 and "waist" not in repr(c)
 
 
+def two_spheres(offset):
+    """One surface of two radius-3 spheres, the second moved by `offset` along x."""
+    a = vg.Surface.sphere(3.0)
+    p, t = np.array(a.positions), a.triangles
+    return vg.Surface.from_mesh(np.vstack([p, p + [offset, 0.0, 0.0]]),
+                                np.vstack([t, t + len(p)]))
+
+
+def test_check_with_crossings_finds_parts_passing_through_each_other():
+    s = two_spheres(2.0)  # they overlap: they cross on the circle x = 1, radius 2.83
+    assert s.check().ok and s.check().crossing_pairs == -1  # the ordinary check does not look
+    with pytest.raises(vg.InvariantError, match=r"passes through itself: \d+ pairs of triangles "
+                       r"cross, the first \(\d+, \d+, \d+\) and \(\d+, \d+, \d+\) near") as e:
+        s.check(crossings=True)
+    near = np.array([float(x) for x in str(e.value).rsplit("near (", 1)[1].rstrip(")").split(",")])
+    assert abs(near[0] - 1.0) < s.params.r_max
+    assert abs(np.hypot(near[1], near[2]) - np.sqrt(8.0)) < s.params.r_max
+    m = s.measure(crossings=True)
+    assert not m.ok and m.crossing_pairs > 20 and "crossing pairs" in repr(m)
+    # Two parts 1 apart, and a grown, folded surface, do not cross.
+    apart = two_spheres(7.0)
+    assert apart.check(crossings=True).crossing_pairs == 0
+    g = vg.recipes.build("tomato", seed=1)
+    assert g.check(crossings=True).crossing_pairs == 0
+
+
 def test_check_tolerates_and_reports_a_short_edge_on_a_waist():
     # A tube of 3-point rings pinched to a 0.2 edge (below 0.5 r_min) with
     # 52 points on each side: pinched_tube(17, 17) of tests/cpp/test_neck.cpp,

@@ -8,7 +8,7 @@
 #include "velogrow/bake/decimate.hpp"
 #include "velogrow/bake/outermost.hpp"
 #include "velogrow/bake/repair.hpp"
-#include "velogrow/bake/self_intersections.hpp"
+#include "velogrow/geom/self_intersections.hpp"
 #include "velogrow/core/errors.hpp"
 #include "velogrow/surface/check.hpp"
 

@@ -11,7 +11,7 @@
 
 #include <glm/vec3.hpp>
 
-#include "velogrow/bake/self_intersections.hpp"
+#include "velogrow/geom/self_intersections.hpp"
 
 namespace velogrow {
 

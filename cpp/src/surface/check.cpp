@@ -8,6 +8,7 @@
 #include <glm/geometric.hpp>
 
 #include "velogrow/core/errors.hpp"
+#include "velogrow/geom/self_intersections.hpp"
 #include "velogrow/surface/neck.hpp"
 
 namespace velogrow {
@@ -18,7 +19,7 @@ bool finite3(const glm::vec3 &v) {
 }
 } // namespace
 
-CheckReport measure(const Surface &s) {
+CheckReport measure(const Surface &s, bool crossings) {
   CheckReport r;
   std::ostringstream why;
   auto fail = [&](auto &&...parts) {
@@ -137,14 +138,28 @@ CheckReport measure(const Surface &s) {
       fail("the surface has ", r.components, " connected components but started with ",
            s.initial_components());
   }
+  if (r.ok && crossings) {
+    const auto tris = s.triangle_list();
+    const auto pairs =
+        find_self_intersections(std::span<const glm::vec3>(P.data(), P.size()), tris);
+    r.crossing_pairs = static_cast<int64_t>(pairs.size());
+    if (!pairs.empty()) {
+      const auto &a = tris[static_cast<std::size_t>(pairs[0][0])];
+      const auto &b = tris[static_cast<std::size_t>(pairs[0][1])];
+      const glm::vec3 at = (P[a[0]] + P[a[1]] + P[a[2]]) / 3.0f;
+      fail("the surface passes through itself: ", r.crossing_pairs,
+           " pairs of triangles cross, the first (", a[0], ", ", a[1], ", ", a[2], ") and (", b[0],
+           ", ", b[1], ", ", b[2], ") near (", at.x, ", ", at.y, ", ", at.z, ")");
+    }
+  }
   if (r.min_edge == std::numeric_limits<double>::infinity())
     r.min_edge = 0.0;
   r.problem = why.str();
   return r;
 }
 
-CheckReport check(const Surface &s) {
-  CheckReport r = measure(s);
+CheckReport check(const Surface &s, bool crossings) {
+  CheckReport r = measure(s, crossings);
   if (!r.ok)
     throw InvariantError("surface invariant failed: " + r.problem);
   return r;

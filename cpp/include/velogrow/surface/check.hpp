@@ -23,6 +23,9 @@ struct CheckReport {
   double mean_valence = 0.0;
   int64_t boundary_points = 0;
   int components = 0;
+  /// Pairs of triangles that cross each other (geom/self_intersections.hpp):
+  /// -1 when not looked for (measure(s, false)).
+  int64_t crossing_pairs = -1;
   bool ok = true;
   std::string problem;
 };
@@ -53,10 +56,14 @@ inline constexpr float kUnitNormalTolerance = 1e-3f;
 /// consistently oriented triangles, valence <= kMaxValence, valence >= 3 for
 /// points not on a boundary, edge lengths in [r_min, r_max] (short edges as
 /// an exempt set, above, and edges on a waist below its floor), and as many
-/// components as the surface started with.
-CheckReport measure(const Surface &s);
+/// components as the surface started with. With `crossings`, when those
+/// hold, also that no two triangles cross: evolution control keeps separate
+/// parts of the surface apart, but under strong strain a fan can still fold
+/// through a neighbouring one (README, Status). That look costs about as much
+/// as a step, so it is off by default.
+CheckReport measure(const Surface &s, bool crossings = false);
 
 /// measure(), throwing InvariantError with the first problem found.
-CheckReport check(const Surface &s);
+CheckReport check(const Surface &s, bool crossings = false);
 
 } // namespace velogrow

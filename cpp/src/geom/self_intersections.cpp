@@ -1,4 +1,4 @@
-#include "velogrow/bake/self_intersections.hpp"
+#include "velogrow/geom/self_intersections.hpp"
 
 #include <algorithm>
 #include <cmath>
