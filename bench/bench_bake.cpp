@@ -1,6 +1,7 @@
 // Bake time at ~10k, ~100k and ~1M points (one core: the bake is serial),
 // both methods, with the repair counts of the thesis' rule on grown surfaces
-// and a decimation figure. Not a test: it prints.
+// and a decimation figure, and the time of check(s) with and without its look
+// for crossings. Not a test: it prints.
 //
 //   build/bench_bake [--quick]      (--quick: skip the 1M sphere)
 #include <chrono>
@@ -63,6 +64,16 @@ void report(const char *what, const Surface &s, const BakeOptions &o) {
   std::fflush(stdout);
 }
 
+double ms_of_check(const Surface &s, bool crossings) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const CheckReport r = measure(s, crossings);
+  const double ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  if (!r.ok)
+    std::printf("  check failed: %s\n", r.problem.c_str());
+  return ms;
+}
+
 } // namespace
 
 int main(int argc, char **argv) {
@@ -71,6 +82,9 @@ int main(int argc, char **argv) {
   out.method = BakeMethod::Outermost;
   for (int32_t n : {10000, 100000}) {
     const Surface g = grown_sphere(n);
+    const double plain = ms_of_check(g, false), crossings = ms_of_check(g, true);
+    std::printf("(check of %d points: %.1f ms, with crossings %.1f ms)\n", g.num_points(), plain,
+                crossings);
     report("grown sphere", g, tri);
     report("grown sphere", g, out);
     BakeOptions dec;

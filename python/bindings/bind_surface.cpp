@@ -387,7 +387,7 @@ loose parts are kept).)doc")
           py::arg("crossings") = false,
           "Checks every invariant; raises InvariantError naming the first that fails, else "
           "returns a CheckReport. crossings=True also looks for triangles crossing each other "
-          "(about the cost of a step).")
+          "(slower: about six steps' time).")
       .def(
           "measure",
           [](const Surface &s, bool crossings) {

@@ -63,9 +63,12 @@ find_self_intersections(std::span<const glm::vec3> points,
     const glm::vec3 d = box[i].hi - box[i].lo;
     extent += std::max(d.x, std::max(d.y, d.z));
   }
-  // Cells about the size of a face keep a face in a few cells and a cell's
-  // faces few.
-  const double cell = std::max(extent / nf, 1e-12);
+  // Cells twice the mean face extent keep a face in a few cells and a cell's
+  // faces few. Which pairs are tested does not depend on the cell (each pair
+  // of overlapping boxes once); its time does: on a grown 100k sphere 304 ms
+  // at 1x the extent, 221 at 2x, 207 at 3x (fewer entries to sort, more box
+  // tests per cell; build/bench_bake --quick).
+  const double cell = std::max(2.0 * extent / nf, 1e-12);
   glm::dvec3 origin(box[0].lo);
   for (const auto &b : box)
     origin = glm::min(origin, glm::dvec3(b.lo));

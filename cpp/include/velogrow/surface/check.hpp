@@ -59,8 +59,9 @@ inline constexpr float kUnitNormalTolerance = 1e-3f;
 /// components as the surface started with. With `crossings`, when those
 /// hold, also that no two triangles cross: evolution control keeps separate
 /// parts of the surface apart, but under strong strain a fan can still fold
-/// through a neighbouring one (README, Status). That look costs about as much
-/// as a step, so it is off by default.
+/// through a neighbouring one (README, Status). That look costs about six steps
+/// (220 ms at 100k points, the rest of the check 20 ms), so it is off by
+/// default.
 CheckReport measure(const Surface &s, bool crossings = false);
 
 /// measure(), throwing InvariantError with the first problem found.
