@@ -389,6 +389,28 @@ def test_check_with_crossings_finds_parts_passing_through_each_other():
     assert g.check(crossings=True).crossing_pairs == 0
 
 
+def test_check_lets_a_surface_squeezed_to_a_few_spacings_keep_short_edges():
+    # An icosahedron squeezed to 0.7 of its size: every one of its 30 edges under r_min, which
+    # no fuse can mend (each would change its topology). The 5% share failed it, as it failed
+    # surfaces shrunk to 13 to 33 points in the stress sweep and one crushed by a wide crater.
+    s = vg.Surface.sphere(0.6)
+    assert s.num_edges == 30
+    s.positions = np.array(s.positions) * 0.7
+    rep = s.check()
+    assert rep.short_edges == 30 and rep.min_edge < s.params.r_min
+    s.positions = np.array(s.positions) * 0.5  # under 0.5 r_min: still refused
+    with pytest.raises(vg.InvariantError, match=r"shorter than 0\.5 x r_min"):
+        s.check()
+    # From 100 edges on the 5% share holds.
+    big = vg.Surface.sphere(1.5)
+    p = np.array(big.positions)
+    p *= 0.7
+    big.positions = p
+    assert big.num_edges >= 100
+    with pytest.raises(vg.InvariantError, match=r"edges are shorter than r_min .*more than 5%"):
+        big.check()
+
+
 def test_check_tolerates_and_reports_a_short_edge_on_a_waist():
     # A tube of 3-point rings pinched to a 0.2 edge (below 0.5 r_min) with
     # 52 points on each side: pinched_tube(17, 17) of tests/cpp/test_neck.cpp,

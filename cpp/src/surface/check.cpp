@@ -128,7 +128,8 @@ CheckReport measure(const Surface &s, bool crossings) {
     if (min_off_waist < kShortEdgeFloor * prm.r_min)
       fail("an edge of length ", min_off_waist, " is shorter than ", kShortEdgeFloor,
            " x r_min = ", kShortEdgeFloor * prm.r_min);
-    if (static_cast<double>(r.short_edges) > kShortEdgeFraction * static_cast<double>(r.num_edges))
+    if (r.num_edges >= kSmallSurfaceEdges &&
+        static_cast<double>(r.short_edges) > kShortEdgeFraction * static_cast<double>(r.num_edges))
       fail(r.short_edges, " of ", r.num_edges, " edges are shorter than r_min = ", prm.r_min,
            " (more than ", 100.0 * kShortEdgeFraction, "%)");
   }

@@ -1005,9 +1005,19 @@ Surface from_mesh(std::span<const glm::vec3> vertices, std::span<const int32_t> 
     // over the whole surface. A surface it would refuse (a thin strip of two
     // triangles kept 5 of its 39 edges short) is refused here, naming the
     // part with the largest share of them.
+    // A new surface is held to the 5% share at any size: check() exempts a
+    // small one only because growth can squeeze a surface smaller than its
+    // sampling, which a surface built from a mesh is not.
     s.set_initial_components(ncomp);
-    if (const CheckReport r = measure(s); !r.ok && r.short_edges > 0 && refuse_worst)
-      refuse_worst(" (" + r.problem + ")");
+    if (const CheckReport r = measure(s); r.short_edges > 0 && refuse_worst) {
+      if (!r.ok)
+        refuse_worst(" (" + r.problem + ")");
+      if (static_cast<double>(r.short_edges) >
+          kShortEdgeFraction * static_cast<double>(r.num_edges))
+        refuse_worst(" (" + std::to_string(r.short_edges) + " of " + std::to_string(r.num_edges) +
+                     " edges are shorter than r_min = " + six_digits(r_min) + ", more than " +
+                     std::to_string(static_cast<int>(100.0 * kShortEdgeFraction)) + "%)");
+    }
     if (ncomp != static_cast<int>(parts.size()))
       throw InvalidInput(
           "remeshing changed the number of mesh parts from " + std::to_string(parts.size()) +

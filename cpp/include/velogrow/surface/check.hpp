@@ -40,6 +40,15 @@ struct CheckReport {
 /// field to 100k points), 0.55 r_min (a sphere squashed from both poles).
 /// At most this fraction of edges may be short ...
 inline constexpr double kShortEdgeFraction = 0.05;
+/// ... on a surface of at least this many edges. A smaller one (about 35
+/// points or fewer) is a surface squeezed to a few spacings across: a
+/// shrinking sphere, a disc drawn in, a sphere crushed by a crater wider than
+/// itself. It cannot keep its edges at r_min (each fuse left would change its
+/// topology or stretch an edge past r_max), and 5% of it is under five edges.
+/// Seen: 2 of 24 edges short (a disc at 13 points), 3 of 36 (a sphere at
+/// 14), 1 of 3 (a plane drawn into one triangle), 4 of 66 (a crushed crater).
+/// Its short edges are still counted, and still held to the floor below.
+inline constexpr int64_t kSmallSurfaceEdges = 100;
 /// ... and none shorter than this fraction of r_min, except on a waist: a
 /// 3-cycle bounding no triangle, with more than kMaxNeckTip points on each
 /// side, where the surface is pinched thinner than its sampling (a sphere
