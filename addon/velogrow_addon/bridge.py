@@ -61,6 +61,50 @@ def session_for(obj):
     return sess
 
 
+def separate_duplicates():
+    """Gives every copy of a growth object (Shift-D, Alt-D, copy-paste) its own
+    uid, session and points node group. A copy carries the original's uid, so
+    a save wrote the original's live growth into the copy too, and they shared
+    the node group, so the copy's point radius or display changed the
+    original's. The copy's session is the original's as the viewport shows it
+    (its batch in flight, if any, landed first). Returns the objects given a
+    new uid."""
+    from . import tick  # tick imports this module
+    by_uid = {}
+    for o in bpy.data.objects:
+        if is_growth(o):
+            by_uid.setdefault(o.velogrow.uid, []).append(o)
+    moved = []
+    for uid, objs in by_uid.items():
+        if len(objs) < 2:
+            continue
+        sess = _sessions.get(uid)
+        owner = getattr(sess, "owner", None)
+        keep = next((o for o in objs if o.name == owner), objs[0])
+        state = None
+        if sess is not None:  # else no live growth: the stored states are the same
+            tick.settle(keep, sess)
+            state = sess.to_state()
+        for o in objs:
+            if o is keep:
+                continue
+            o.velogrow.uid = uuid.uuid4().hex
+            moved.append(o)
+            if state is not None:
+                _store(o, *state)  # its session is made from it when first used
+    groups = {}
+    for o in bpy.data.objects:
+        ng = points_group(o) if is_growth(o) else None
+        if ng is not None:
+            groups.setdefault(ng.name, []).append(o)
+    for objs in groups.values():
+        for o in objs[1:]:
+            mod = o.modifiers.get(GROUP_PREFIX)
+            mod.node_group = mod.node_group.copy()
+            update_display(o)
+    return moved
+
+
 def make_mesh_single_user(obj):
     """Gives obj a copy of its mesh when other objects use it too (a linked
     duplicate, Alt-D): each growth object streams its own surface into its
@@ -91,12 +135,15 @@ def register_session(obj, sess):
     _sessions[obj.velogrow.uid] = sess
 
 
-def save_state(obj, sess):
-    """Writes the idle session into the object (the .blend and undo hold it)."""
-    data, prog = sess.to_state()
+def _store(obj, data, prog):
     # Base64: Blender 4.x truncates byte strings at a NUL when it writes them.
     obj[STATE_KEY] = STATE_PREFIX + base64.b64encode(data).decode("ascii")
     obj[PROGRAM_KEY] = prog
+
+
+def save_state(obj, sess):
+    """Writes the idle session into the object (the .blend and undo hold it)."""
+    _store(obj, *sess.to_state())
     sess.revision = max(sess.revision, obj.velogrow.revision) + 1
     obj.velogrow.revision = sess.revision
 
@@ -403,7 +450,44 @@ def stream(obj, sess, surface=None):
         me.polygons.foreach_set("use_smooth", np.ones(len(me.polygons), dtype=bool))
     if sess is not None:
         sess.last_time, sess.last_points = float(s.time), n
+        idx = np.unique(np.array([0, n // 3, (2 * n) // 3, n - 1], dtype=np.int64))
+        sess.shown = (obj.matrix_world.copy(), idx, np.array(s.positions[idx], dtype=np.float32))
     return n
+
+
+def keep_transform(obj):
+    """Puts back the object matrix a growth was streamed with when Apply Transform (Ctrl-A)
+    or Set Origin moved it into the mesh. Those keep the world shape by rewriting the mesh,
+    but the surface lives in object space in spacing units (the scale holds the spacing), so
+    the next stream made the growth jump: 10x larger at a 0.1 spacing, or off by the origin's
+    move. Any other change of the mesh (it no longer shows the same world points) is left to
+    the next stream. Returns True when the matrix was put back."""
+    sess = _sessions.get(obj.velogrow.uid)
+    shown = getattr(sess, "shown", None)
+    if shown is None or obj.mode != 'OBJECT':
+        return False
+    matrix, idx, co = shown
+    me = obj.data
+    if len(me.vertices) != sess.last_points:
+        return False
+    now = np.array([me.vertices[int(i)].co[:] for i in idx], dtype=np.float32)
+    if np.array_equal(now, co):
+        return False
+    w_new, w_old = np.array(obj.matrix_world), np.array(matrix)
+    world_new = now @ w_new[:3, :3].T + w_new[:3, 3]
+    world_old = co @ w_old[:3, :3].T + w_old[:3, 3]
+    if not np.allclose(world_new, world_old, rtol=1e-4, atol=1e-4 * unit_length(obj)):
+        return False
+    from . import tick  # tick imports this module
+    obj.matrix_world = matrix
+    if sess.busy:
+        tick.settle(obj, sess)  # streams the batch in flight
+    else:
+        stream(obj, sess)
+    obj.velogrow.status = ("the point spacing lives in the object's scale, so Apply "
+                           "Transform and Set Origin were undone (bake to a mesh to apply them)")
+    print(f"velogrow: '{obj.name}': {obj.velogrow.status}")
+    return True
 
 
 def _add_triangles(me, tris):
@@ -512,7 +596,13 @@ def mesh_arrays(context, src):
     v = v.reshape(-1, 3)
     m = np.array(src.matrix_world, dtype=np.float64)
     v = (v @ m[:3, :3].T + m[:3, 3]).astype(np.float32)
-    return v, f.reshape(-1, 3)
+    f = f.reshape(-1, 3)
+    if np.linalg.det(m[:3, :3]) < 0.0:
+        # A mirroring transform reverses the winding in world space; Blender still shows the
+        # normals it had, so the triangles are turned back (an open mesh with scale x = -1
+        # grew against its normal; closed ones are turned outwards anyway).
+        f = f[:, ::-1]
+    return v, np.ascontiguousarray(f)
 
 
 #: Per seed kind: area in (size)^2, and area per point in spacings squared, measured on the

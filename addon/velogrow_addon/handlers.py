@@ -17,19 +17,31 @@ def _load_pre(*_args):
 def _load_post(*_args):
     # A file saved during a run holds running = True; nothing runs after loading.
     clear_running_flags()
+    fill_model_parameters()
+
+
+def fill_model_parameters():
+    """The Model Library's parameters of every scene's chosen model (a panel may not write
+    them while it draws). Returns None: also a one-shot timer."""
+    from . import properties
+    for scene in bpy.data.scenes:
+        properties.ensure_recipe_params(scene.velogrow)
 
 
 @persistent
 def _save_pre(*_args):
-    # A save (and the autosave that shares this path) stores every idle session.
+    # A save (and the autosave that shares this path) stores every session,
+    # a running one once its batch in flight has landed (one batch: at most
+    # the run's time budget per tick).
+    bridge.separate_duplicates()
     for obj in bpy.data.objects:
         if bridge.is_growth(obj) and obj.velogrow.uid in bridge._sessions:
             sess = bridge._sessions[obj.velogrow.uid]
-            if not sess.busy:
-                try:
-                    bridge.save_state(obj, sess)
-                except Exception as exc:  # never block a save
-                    print(f"velogrow: could not store {obj.name}: {exc}")
+            try:
+                tick.settle(obj, sess)
+                bridge.save_state(obj, sess)
+            except Exception as exc:  # never block a save
+                print(f"velogrow: could not store {obj.name}: {exc}")
 
 
 @persistent
@@ -41,14 +53,21 @@ _object_count = [-1]
 
 
 @persistent
-def _depsgraph_post(*_args):
+def _depsgraph_post(_scene=None, depsgraph=None, *_args):
     # A deleted growth object's session is closed (its worker and memory
-    # freed). Cheap on every update: the objects are only looked through when
-    # their number changed.
+    # freed), a copied one gets its own. Cheap on every update: the objects
+    # are only looked through when their number changed.
     n = len(bpy.data.objects)
     if n != _object_count[0]:
         _object_count[0] = n
         bridge.drop_orphan_sessions()
+        bridge.separate_duplicates()
+    # Apply Transform and Set Origin rewrite a growth object's mesh (and its matrix).
+    for u in getattr(depsgraph, "updates", ()):
+        if u.is_updated_geometry and isinstance(u.id, bpy.types.Object):
+            obj = u.id.original
+            if bridge.is_growth(obj):
+                bridge.keep_transform(obj)
 
 
 def clear_running_flags():
@@ -77,6 +96,8 @@ def register():
     for name, fn in _HANDLERS:
         _remove(name, fn)
         getattr(bpy.app.handlers, name).append(fn)
+    # bpy.data is not open to add-ons while they register: fill once it is.
+    bpy.app.timers.register(fill_model_parameters, first_interval=0.0)
 
 
 def unregister():
@@ -84,6 +105,8 @@ def unregister():
     closes the sessions (disabling the add-on loses nothing)."""
     for name, fn in _HANDLERS:
         _remove(name, fn)
+    if bpy.app.timers.is_registered(fill_model_parameters):
+        bpy.app.timers.unregister(fill_model_parameters)
     operators_growth.end_all_runs()
     try:
         bridge.save_all()

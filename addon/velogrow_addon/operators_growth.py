@@ -129,6 +129,10 @@ class VELOGROW_OT_new_growth(_Guarded, bpy.types.Operator):
         if source is not None:
             if bridge.is_growth(source):
                 raise SessionError("the selected object is already a growth object")
+            if source.mode != 'OBJECT' and context.mode != 'OBJECT':
+                # Its edits are taken either way; left in Edit Mode (and hidden) the source
+                # kept the mode the new growth object, now active, is not in.
+                bpy.ops.object.mode_set(mode='OBJECT')
             size = max(source.dimensions) or 1.0
         spacing = self.spacing if self.spacing > 0 else size * frac
         s, matrix = bridge.seed_surface(self.seed, size, spacing, context, source)

@@ -13,7 +13,7 @@ from bpy.props import (BoolProperty, EnumProperty, FloatProperty, FloatVectorPro
                        IntProperty, StringProperty)
 
 from . import bridge, native
-from .operators_growth import _Guarded, active_growth
+from .operators_growth import MAX_SPEED, _Guarded, active_growth
 from .properties import LIMITS
 from .session import SessionError
 
@@ -148,6 +148,26 @@ class VELOGROW_OT_gaussian(_Located, _ShapeOperator, bpy.types.Operator):
         return f"gaussian on {len(pts)} points"
 
 
+def check_axis_speed(what, rate, s, axis, mask):
+    """Gravity and twist move a point at rate x its distance from an axis through the
+    object's origin: refuses a rate that starts the farthest point faster than MAX_SPEED.
+    (The values' own bound let gravity 100 move a 10-spacing sphere at 1,000 spacings/s:
+    a step took a minute and the surface failed its invariants.)"""
+    p = np.asarray(s.positions, dtype=np.float64)
+    if mask is not None:
+        p = p[mask]
+    if len(p) == 0:
+        return
+    a = np.asarray(axis, dtype=np.float64)
+    far = float(np.max(np.linalg.norm(p - np.outer(p @ a, a), axis=1)))
+    fastest = abs(rate) * far
+    if fastest > MAX_SPEED:
+        raise SessionError(
+            f"{what} {rate:g} would move the points farthest from the axis ({far:.3g} "
+            f"spacings out) at {fastest:.3g} spacings/s, more than {MAX_SPEED:g}; use at most "
+            f"{MAX_SPEED / far:.3g} here")
+
+
 class VELOGROW_OT_gravity(_ShapeOperator, bpy.types.Operator):
     """Active: pull down in proportion to the distance from the vertical axis"""
     bl_idname = "velogrow.gravity"
@@ -156,8 +176,9 @@ class VELOGROW_OT_gravity(_ShapeOperator, bpy.types.Operator):
     duration: FloatProperty(name="Duration", default=0.0, min=0.0, description="0: until erased")
 
     def apply(self, context, obj, s, mask):
-        native.vg.ops.gravity(s, self.strength, axis_origin=(0, 0, 0),
-                              axis=bridge.direction_to_local(obj, (0, 0, 1)),
+        axis = bridge.direction_to_local(obj, (0, 0, 1))
+        check_axis_speed("Strength", self.strength, s, axis, mask)
+        native.vg.ops.gravity(s, self.strength, axis_origin=(0, 0, 0), axis=axis,
                               direction=bridge.direction_to_local(obj, (0, 0, -1)),
                               duration=self.duration, mask=mask)
         return f"gravity {self.strength:g}"
@@ -173,8 +194,10 @@ class VELOGROW_OT_twist(_ShapeOperator, bpy.types.Operator):
     axis: FloatVectorProperty(name="Axis", default=(0.0, 0.0, 1.0), size=3)
 
     def apply(self, context, obj, s, mask):
-        native.vg.ops.twist(s, pivot=(0, 0, 0), axis=bridge.direction_to_local(obj, self.axis),
-                            angular_speed=self.angular_speed, angle=self.angle, mask=mask)
+        axis = bridge.direction_to_local(obj, self.axis)
+        check_axis_speed("Angular Speed (rad/s)", self.angular_speed, s, axis, mask)
+        native.vg.ops.twist(s, pivot=(0, 0, 0), axis=axis, angular_speed=self.angular_speed,
+                            angle=self.angle, mask=mask)
         return f"twist {math.degrees(self.angular_speed):.0f} deg/s"
 
 

@@ -2,7 +2,18 @@
 
 import bpy
 
-from . import bridge, native, properties
+from . import bridge, handlers, native, properties
+
+
+def spacing_text(context, spacing, est):
+    """The Create panel's line under the spacing: the length, and the points it gives."""
+    units = context.scene.unit_settings
+    # Scaled like Blender's own length fields (Unit Scale 0.001: 2 BU show as 2 mm).
+    length = bpy.utils.units.to_string(units.system, 'LENGTH', spacing * units.scale_length,
+                                       precision=3)
+    if est is None:
+        return f"{length} between points"
+    return f"{length}, ≈ {_round_count(est)} points"
 
 
 class _GrowPanel:
@@ -48,13 +59,8 @@ class VELOGROW_PT_create(_GrowPanel, bpy.types.Panel):
         spacing = properties.seed_spacing(st, context)
         est = bridge.estimate_points(st.seed_kind, st.seed_size, spacing or 0.0)
         if spacing is not None:
-            length = bpy.utils.units.to_string(context.scene.unit_settings.system, 'LENGTH',
-                                               spacing, precision=3)
-            if est is not None:
-                col.label(text=f"{length}, ≈ {_round_count(est)} points",
-                          icon='ERROR' if est > 2e6 else 'NONE')
-            else:
-                col.label(text=f"{length} between points")
+            col.label(text=spacing_text(context, spacing, est),
+                      icon='ERROR' if est is not None and est > 2e6 else 'NONE')
         else:
             col.label(text=f"spacing {st.spacing_fraction:.4g} of the mesh's size")
         op = layout.operator("velogrow.new_growth", icon='ADD')
@@ -67,6 +73,10 @@ class VELOGROW_PT_create(_GrowPanel, bpy.types.Panel):
         row.prop(st, "recipe_seed")
         row.prop(st, "recipe_size")
         if st.recipe not in ("", "NONE"):
+            if not st.recipe_params and not bpy.app.timers.is_registered(
+                    handlers.fill_model_parameters):
+                # A scene made after loading: a panel may not write while it draws.
+                bpy.app.timers.register(handlers.fill_model_parameters, first_interval=0.0)
             for p in st.recipe_params:
                 r = box.row()
                 r.prop(p, "ivalue" if p.integer else "value", text=p.name.replace("_", " "))

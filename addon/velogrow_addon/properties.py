@@ -66,12 +66,21 @@ class VELOGROW_PG_object(bpy.types.PropertyGroup):
     recipe: StringProperty(name="Recipe", default="")
 
 
+#: The Model menu's items, made once: Blender keeps pointers to the strings an items
+#: callback returns, so a list rebuilt on every call may show garbage or crash (bpy.props
+#: EnumProperty docs).
+_RECIPE_ITEMS = []
+_NOT_LOADED = [('NONE', "(velogrow not loaded)", "")]
+
+
 def _recipe_items(self, context):
-    vg = native.load()
-    if vg is None:
-        return [('NONE', "(velogrow not loaded)", "")]
-    return [(n, n.replace("_", " ").title(), vg.recipes.describe(n)["summary"])
-            for n in vg.recipes.list()]
+    if not _RECIPE_ITEMS:
+        vg = native.load()
+        if vg is None:
+            return _NOT_LOADED
+        _RECIPE_ITEMS.extend((n, n.replace("_", " ").title(), vg.recipes.describe(n)["summary"])
+                             for n in vg.recipes.list())
+    return _RECIPE_ITEMS
 
 
 class VELOGROW_PG_recipe_param(bpy.types.PropertyGroup):
@@ -101,6 +110,17 @@ def fill_recipe_params(settings):
         item.low, item.high = p["range"]
         item.integer = p["type"] == "int"
         item.doc = p["doc"]
+
+
+def ensure_recipe_params(settings):
+    """Fills the parameter list when it is not the chosen recipe's. The list was filled only
+    when the choice changed, so the first model (chosen by default) showed none."""
+    vg = native.load()
+    if vg is None or settings.recipe in ("", "NONE"):
+        return
+    want = list(vg.recipes.describe(settings.recipe)["params"])
+    if [p.name for p in settings.recipe_params] != want:
+        fill_recipe_params(settings)
 
 
 def seed_spacing(settings, context):

@@ -79,6 +79,24 @@ def _stream(obj, sess, report):
     report.transfer_s = time.perf_counter() - t0
 
 
+def settle(obj, sess):
+    """Waits for the batch in flight, if any, and streams it like a tick: a
+    save during a run then stores what the viewport shows. (It stored the
+    growth from the run's start, since a batch is almost always in flight.)"""
+    if not sess.busy:
+        return
+    report = TickReport('STEPPED')
+    result = sess.wait()
+    if result is None:
+        return
+    report.steps, report.sim_s = result
+    if obj.mode == 'OBJECT':  # Edit Mode shows its own mesh; the next tick streams
+        _stream(obj, sess, report)
+    r = _runs.get(obj.velogrow.uid)
+    if r:
+        r[1] += report.steps
+
+
 def tick(obj, wait=False):
     """Advances the growth object one batch; returns a TickReport.
 

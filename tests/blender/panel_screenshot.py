@@ -94,7 +94,9 @@ def _tick():
                 bpy.ops.screen.screenshot(filepath=OUT)
             INFO.update(ok=os.path.exists(OUT), window=[win.width, win.height],
                         sidebar=[ui.x, ui.y, ui.width, ui.height],
-                        drawn=sorted(_drawn))
+                        drawn=sorted(_drawn),
+                        model=bpy.context.scene.velogrow.recipe,
+                        model_params=[q.name for q in bpy.context.scene.velogrow.recipe_params])
             _finish()
             return None
         if INFO["tabs_cycled"] >= 8:  # more than the sidebar has tabs

@@ -407,6 +407,20 @@ def test_save_reopen_and_continue_exactly(clean_scene, addon, tmp_path):
     assert sess.surface.to_bytes() == expected
 
 
+def test_the_default_model_shows_its_parameters(clean_scene, addon):
+    # The list was filled only when the choice changed: the first model showed none.
+    st = bpy.context.scene.velogrow
+    st.recipe_params.clear()
+    addon.handlers.fill_model_parameters()  # after loading a file, and once after registering
+    want = list(addon.native.vg.recipes.describe(st.recipe)["params"])
+    assert want and [p.name for p in st.recipe_params] == want
+    st.recipe_params[0].value = 1.25
+    addon.handlers.fill_model_parameters()
+    assert st.recipe_params[0].value == 1.25  # a filled list is left as the user set it
+    items = addon.properties._recipe_items(st, bpy.context)
+    assert items is addon.properties._recipe_items(st, bpy.context)  # kept, not rebuilt
+
+
 def test_recipe_grows_live_and_resumes_after_reopening(clean_scene, addon, tmp_path):
     st = bpy.context.scene.velogrow
     st.recipe = "tomato"

@@ -40,6 +40,10 @@ def test_grow_tab_screenshot_shows_the_panels(addon, tmp_path):
     info = json.loads(info_path.read_text())
     assert info.get("ok") and info["grow_drawn"], info.get("error", info)
     assert {"VELOGROW_PT_create", "VELOGROW_PT_run"} <= set(info["drawn"])
+    # The Model Library shows the default model's parameters (it showed none until another
+    # model was chosen).
+    want = list(addon.native.vg.recipes.describe(info["model"])["params"])
+    assert want and info["model_params"] == want
 
     img = bpy.data.images.load(str(out))
     try:

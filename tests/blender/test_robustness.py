@@ -8,7 +8,7 @@ import bpy
 import numpy as np
 import pytest
 
-from conftest import growth
+from conftest import growth, world_positions
 
 
 def positions(sess):
@@ -83,6 +83,21 @@ def test_the_mesh_seed_estimate_matches_what_the_core_makes(clean_scene, addon, 
     assert est == pytest.approx(sess.surface.num_points, rel=0.3)
 
 
+@pytest.mark.parametrize("scale", [(1, 1, 1), (-1, 1, 1), (1, 1, -1), (-1, -1, 1)])
+def test_an_open_mesh_grows_along_the_normal_blender_shows(clean_scene, addon, scale):
+    # A mirroring scale reverses the winding in world space: a plane with scale x = -1
+    # (Blender's normal +Z) grew towards -Z.
+    bpy.ops.mesh.primitive_plane_add(size=2.0)
+    src = bpy.context.active_object
+    src.scale = scale
+    bpy.context.view_layer.update()
+    shown = src.matrix_world.to_3x3().inverted().transposed() @ src.data.polygons[0].normal
+    obj, sess = growth(addon, "SELECTED", spacing=0.1)
+    n_world = np.asarray(sess.surface.normals).mean(axis=0) @ np.array(obj.matrix_world)[:3, :3].T
+    assert np.sign(n_world[2]) == np.sign(shown.z) != 0
+    assert abs(n_world[2]) > 0.9 * np.linalg.norm(n_world)
+
+
 # --- the point budget -------------------------------------------------------------------
 
 
@@ -154,6 +169,22 @@ def test_non_finite_or_absurd_values_are_refused_before_touching_the_session(
     assert type(sess.program).__name__ == "FreeGrowth"
     assert bpy.ops.velogrow.step(count=2) == {'FINISHED'}
     assert np.all(np.isfinite(sess.surface.positions))
+
+
+def test_gravity_and_twist_may_not_start_points_past_the_speed_bound(clean_scene, addon):
+    # Speed is the value x the distance from the axis: gravity 100 on a sphere 5 spacings
+    # across moved its rim at 500 spacings/s (a step ran for a minute, then failed check()).
+    obj, sess = growth(addon, "SPHERE", size=2.0, spacing=0.2)  # radius 5 spacings
+    before = sess.surface.to_bytes()
+    with pytest.raises(RuntimeError, match=r"Strength 100 would move .* \(5(\.\d+)? spacings out\) "
+                       r"at 5\d\d spacings/s, more than 100; use at most (19\.\d|20(\.\d)?) here$"):
+        bpy.ops.velogrow.gravity(strength=100.0)
+    with pytest.raises(RuntimeError, match=r"Angular Speed \(rad/s\) -50 would move"):
+        bpy.ops.velogrow.twist(angular_speed=-50.0)
+    assert sess.surface.to_bytes() == before and not addon.native.vg.ops.active(sess.surface)
+    assert bpy.ops.velogrow.gravity(strength=15.0) == {'FINISHED'}
+    assert bpy.ops.velogrow.twist(angular_speed=15.0) == {'FINISHED'}
+    assert len(addon.native.vg.ops.active(sess.surface)) == 2
 
 
 def test_world_locations_may_be_far_but_not_absurd(clean_scene, addon):
@@ -273,6 +304,21 @@ def test_operators_in_edit_mode_switch_to_object_mode_and_use_its_selection(clea
     assert s.time > t
 
 
+def test_growing_from_a_mesh_in_edit_mode_takes_its_edits_and_leaves_edit_mode(clean_scene,
+                                                                             addon):
+    # The growth took the edits but left the hidden source in Edit Mode.
+    bpy.ops.mesh.primitive_cube_add(size=2.0)
+    cube = bpy.context.active_object
+    assert bpy.ops.object.mode_set(mode='EDIT') == {'FINISHED'}
+    bpy.ops.mesh.select_all(action='SELECT')
+    bpy.ops.transform.resize(value=(3.0, 3.0, 3.0))  # now 6 across, in Edit Mode only
+    obj, sess = growth(addon, "SELECTED", spacing=0.25)
+    assert cube.mode == 'OBJECT' and obj.mode == 'OBJECT' and bpy.context.mode == 'OBJECT'
+    assert cube.hide_get() and bpy.context.active_object == obj
+    extent = np.ptp(world_positions(obj), axis=0)
+    np.testing.assert_allclose(extent, 6.0, rtol=0.05)
+
+
 def test_stream_refuses_an_edit_mode_mesh_without_touching_it(clean_scene, addon):
     obj, sess = growth(addon, "SPHERE", size=2.0, spacing=0.2)
     n = len(obj.data.vertices)
@@ -386,6 +432,80 @@ def test_a_linked_duplicate_gets_its_own_mesh_when_operated(clean_scene, addon, 
     # The original's mesh still shows the original's surface.
     np.testing.assert_array_equal(addon.bridge.streamed_positions(obj), sess.surface.positions)
     assert sess.surface.steps_done == 0 and dsess.surface.steps_done == 3
+
+
+def test_a_copy_keeps_its_own_growth_and_display(clean_scene, addon, tmp_path):
+    # Shift-D copied the uid: a save wrote the original's live growth into the copy. The copy
+    # also shared the points node group, so its point radius changed the original's.
+    obj, sess = growth(addon, "SPHERE", size=2.0, spacing=0.2)
+    bpy.ops.velogrow.inflate(speed=1.0)
+    assert bpy.ops.velogrow.step(count=2) == {'FINISHED'}
+    shown = sess.surface.to_bytes()
+    assert bpy.ops.object.duplicate() == {'FINISHED'}
+    dup = bpy.context.active_object
+    bpy.context.view_layer.update()
+    assert dup is not obj and dup.velogrow.uid != obj.velogrow.uid
+    assert addon.bridge.stored_state(dup) == shown
+    br = addon.bridge
+    assert br.points_group(dup) != br.points_group(obj)
+    dup.velogrow.point_radius = 1.5
+    radius = br._node(br.points_group(obj), "Mesh to Points", 'MESH_TO_POINTS').inputs["Radius"]
+    assert radius.default_value == pytest.approx(obj.velogrow.point_radius)
+    bpy.context.view_layer.objects.active = obj
+    assert bpy.ops.velogrow.step(count=10) == {'FINISHED'}
+    assert bpy.ops.wm.save_as_mainfile(filepath=str(tmp_path / "copy.blend"), copy=True) == {
+        'FINISHED'}
+    assert addon.bridge.stored_state(dup) == shown  # untouched by the original's steps
+    assert addon.bridge.session_for(dup).surface.to_bytes() == shown
+    assert addon.bridge.stored_state(obj) == sess.surface.to_bytes() != shown
+
+
+@pytest.mark.parametrize("apply", ["scale", "all", "origin"])
+def test_apply_transform_or_set_origin_does_not_make_the_growth_jump(clean_scene, addon, apply):
+    # Ctrl-A Scale moved the 0.2 scale (the spacing) into the mesh; the next stream wrote the
+    # surface's spacing units back with scale 1: the growth came out 5x larger.
+    obj, sess = growth(addon, "SPHERE", size=2.0, spacing=0.2)
+    obj.location = (1.0, 2.0, 3.0)
+    obj.rotation_euler = (0.3, 0.0, 0.5)
+    bpy.ops.velogrow.inflate(speed=1.0)
+    bpy.context.view_layer.update()
+    before = world_positions(obj)
+    matrix = obj.matrix_world.copy()
+    for o in bpy.context.selected_objects:
+        o.select_set(False)
+    obj.select_set(True)
+    if apply == "origin":
+        bpy.context.scene.cursor.location = (4.0, 0.0, 0.0)
+        assert bpy.ops.object.origin_set(type='ORIGIN_CURSOR') == {'FINISHED'}
+    else:
+        assert bpy.ops.object.transform_apply(location=apply == "all", rotation=apply == "all",
+                                              scale=True) == {'FINISHED'}
+    bpy.context.view_layer.update()
+    assert "Apply Transform and Set Origin were undone" in obj.velogrow.status
+    assert np.allclose(np.array(obj.matrix_world), np.array(matrix), atol=1e-6)
+    np.testing.assert_allclose(world_positions(obj), before, atol=1e-5)
+    assert bpy.ops.velogrow.step(count=1) == {'FINISHED'}
+    after = world_positions(obj)
+    assert np.abs(after - np.array(matrix.translation)).max() < 1.3 * np.abs(
+        before - np.array(matrix.translation)).max()  # grew by a step, did not jump
+
+
+def test_a_save_while_a_batch_is_in_flight_stores_what_it_shows(clean_scene, addon, tmp_path):
+    # The save skipped a busy session, and a running Grow is busy almost always: the file held
+    # the growth from the start of the run.
+    obj, sess = growth(addon, "SPHERE", size=2.0, spacing=0.2)
+    bpy.ops.velogrow.inflate(speed=1.0)
+    tick = addon.tick
+    tick.begin_run(obj)
+    sess.start(60)
+    assert sess.busy
+    assert bpy.ops.wm.save_as_mainfile(filepath=str(tmp_path / "run.blend"), copy=True) == {
+        'FINISHED'}
+    assert not sess.busy
+    stored_surface = addon.native.vg.Surface.from_bytes(addon.bridge.stored_state(obj))
+    assert stored_surface.steps_done == 60 == sess.surface.steps_done
+    assert len(obj.data.vertices) == sess.surface.num_points  # the batch was streamed
+    assert tick.end_run(obj)[1] == 60  # and counted in the run
 
 
 def test_a_single_step_that_would_pass_the_budget_is_refused_before_it_runs(clean_scene, addon,
