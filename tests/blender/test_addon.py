@@ -407,6 +407,20 @@ def test_save_reopen_and_continue_exactly(clean_scene, addon, tmp_path):
     assert sess.surface.to_bytes() == expected
 
 
+def test_the_spacing_label_follows_the_unit_scale(clean_scene, addon):
+    # It showed "5 cm" for a 0.05 spacing at any Unit Scale, beside a Size field in mm.
+    units = bpy.context.scene.unit_settings
+    old = units.system, units.scale_length
+    try:
+        units.system = 'METRIC'
+        for scale, unit in ((1.0, "cm"), (0.001, "µm"), (100.0, " m")):
+            units.scale_length = scale
+            text = addon.panels.spacing_text(bpy.context, 0.05, 1234.0)
+            assert unit in text and text.endswith("≈ 1,230 points"), (scale, text)
+    finally:
+        units.system, units.scale_length = old
+
+
 def test_the_default_model_shows_its_parameters(clean_scene, addon):
     # The list was filled only when the choice changed: the first model showed none.
     st = bpy.context.scene.velogrow
