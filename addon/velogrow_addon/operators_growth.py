@@ -141,6 +141,13 @@ class VELOGROW_OT_new_growth(_Guarded, bpy.types.Operator):
         if source is not None:
             source.hide_set(True)
         self.report({'INFO'}, f"{obj.name}: {s.num_points:,} points at a {spacing:.3g} spacing")
+        crossing = s.measure(crossings=True).crossing_pairs if source is not None else 0
+        if crossing > 0:
+            # Suzanne's eyes pass through her head: growth keeps separate parts from meeting,
+            # so where they already cross they stay stuck (held), and keep crossing.
+            self.report({'WARNING'}, f"'{source.name}' passes through itself ({crossing:,} pairs "
+                        "of triangles cross): where its parts cross they will stay stuck and "
+                        "crossing; join them first (Boolean Union) or grow the parts apart")
         return {'FINISHED'}
 
 

@@ -2,6 +2,7 @@
 report (or a clean stop) that leaves the session and the stored state as
 they were, never a traceback or lost growth."""
 
+import re
 import sys
 
 import bpy
@@ -96,6 +97,19 @@ def test_an_open_mesh_grows_along_the_normal_blender_shows(clean_scene, addon, s
     n_world = np.asarray(sess.surface.normals).mean(axis=0) @ np.array(obj.matrix_world)[:3, :3].T
     assert np.sign(n_world[2]) == np.sign(shown.z) != 0
     assert abs(n_world[2]) > 0.9 * np.linalg.norm(n_world)
+
+
+def test_a_mesh_whose_parts_pass_through_each_other_is_grown_with_a_warning(clean_scene, addon,
+                                                                           capfd):
+    # Suzanne's eyes cross her head: growth holds the points where they cross, for good.
+    bpy.ops.mesh.primitive_monkey_add()
+    obj, sess = growth(addon, "SELECTED", spacing=0.1)
+    out = capfd.readouterr().out
+    assert re.search(r"'Suzanne' passes through itself \([\d,]+ pairs of triangles cross\)", out)
+    assert sess.surface.measure(crossings=True).crossing_pairs > 0
+    bpy.ops.mesh.primitive_cube_add(size=2.0, location=(5.0, 0.0, 0.0))
+    growth(addon, "SELECTED", spacing=0.1)
+    assert "passes through itself" not in capfd.readouterr().out
 
 
 # --- the point budget -------------------------------------------------------------------
