@@ -13,6 +13,7 @@ operator parameters look the same at any size.
 
 import base64
 import math
+import re
 import uuid
 
 import bpy
@@ -653,6 +654,26 @@ def check_seed_points(estimate, spacing, what):
                        f"to at least {need:g}")
 
 
+_AT_POINT = re.compile(r" at \(([-+.\de]+), ([-+.\de]+), ([-+.\de]+)\)")
+
+
+def _source_coordinates(text, source, centre, spacing):
+    """from_mesh's message with each " at (x, y, z)" in the source object's own coordinates
+    (what Edit Mode shows), not the spacings from the mesh's centre it was given: "vertex 0
+    at (0, -10, -10)" was the user's (-1, -1, -1) at a 0.1 spacing."""
+    to_local = world_inverse(source)
+    # The message gives six digits of spacings: below this its rounding shows (-7.5e-09 for 0).
+    scale = max(min(abs(c) for c in source.matrix_world.to_scale()), 1e-30)
+    noise = 1e-4 * spacing / scale
+
+    def convert(m):
+        p = np.array([float(x) for x in m.groups()]) * spacing + centre
+        q = to_local @ Vector(p.tolist())
+        return " at (" + ", ".join(f"{c if abs(c) > noise else 0.0:.4g}" for c in q) + ")"
+
+    return _AT_POINT.sub(convert, text)
+
+
 def seed_surface(kind, size, spacing, context=None, source=None):
     """(surface, matrix_world) of a new seed; size and spacing in world units."""
     vg = native.load()
@@ -671,7 +692,11 @@ def seed_surface(kind, size, spacing, context=None, source=None):
         check_seed_points(estimate_mesh_points(area, spacing), spacing, f"'{source.name}'")
         centre = (v.min(axis=0) + v.max(axis=0)) / 2.0
         local = (v - centre) / spacing
-        s = vg.Surface.from_mesh(local, f)
+        try:
+            s = vg.Surface.from_mesh(local, f)
+        except vg.InvalidInputError as exc:
+            raise SessionError(f"'{source.name}': "
+                               + _source_coordinates(str(exc), source, centre, spacing)) from exc
         return s, Matrix.Translation(Vector(centre.tolist())) @ Matrix.Scale(spacing, 4)
     if not (size > 0.0) or not np.isfinite(size):
         raise SessionError(f"the seed size must be positive, got {size}")

@@ -112,6 +112,24 @@ def test_a_mesh_whose_parts_pass_through_each_other_is_grown_with_a_warning(clea
     assert "passes through itself" not in capfd.readouterr().out
 
 
+def test_a_non_manifold_mesh_is_refused_in_its_own_coordinates(clean_scene, addon):
+    # Three faces on one edge: the message placed vertex 0 at (0, -10, -10), in spacings from
+    # the mesh's centre, for the user's (0, 0, 0).
+    me = bpy.data.meshes.new("fin")
+    me.from_pydata([(0, 0, 0), (0, 0, 1), (1, 0, 0), (-1, 0, 0), (0, 1, 0)], [],
+                   [(0, 1, 2), (0, 1, 3), (0, 1, 4)])
+    fin = bpy.data.objects.new("Fin", me)
+    bpy.context.collection.objects.link(fin)
+    fin.location, fin.scale = (5.0, 0.0, 0.0), (2.0, 2.0, 2.0)
+    bpy.context.view_layer.objects.active = fin
+    bpy.context.view_layer.update()
+    with pytest.raises(RuntimeError, match=r"'Fin': the mesh is not manifold: the edge between "
+                       r"vertices 0 at \(0, 0, 0\) and 1 at \(0, 0, 1\) is shared by more "
+                       r"than two polygons"):
+        bpy.ops.velogrow.new_growth(seed='SELECTED', spacing=0.1)
+    assert not any(o.velogrow.is_growth for o in bpy.data.objects)
+
+
 # --- the point budget -------------------------------------------------------------------
 
 
