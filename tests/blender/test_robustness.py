@@ -119,7 +119,7 @@ def test_a_non_manifold_mesh_is_refused_in_its_own_coordinates(clean_scene, addo
     me.from_pydata([(0, 0, 0), (0, 0, 1), (1, 0, 0), (-1, 0, 0), (0, 1, 0)], [],
                    [(0, 1, 2), (0, 1, 3), (0, 1, 4)])
     fin = bpy.data.objects.new("Fin", me)
-    bpy.context.collection.objects.link(fin)
+    bpy.context.scene.collection.objects.link(fin)
     fin.location, fin.scale = (5.0, 0.0, 0.0), (2.0, 2.0, 2.0)
     bpy.context.view_layer.objects.active = fin
     bpy.context.view_layer.update()
