@@ -67,13 +67,15 @@ def separate_duplicates():
     uid, session and points node group. A copy carries the original's uid, so
     a save wrote the original's live growth into the copy too, and they shared
     the node group, so the copy's point radius or display changed the
-    original's. The copy's session is the original's as the viewport shows it
-    (its batch in flight, if any, landed first). Returns the objects given a
-    new uid."""
+    original's. A copy made of the original as it is now (its stored state is
+    the original's: Shift-D, Alt-D) gets the original's growth as the viewport
+    shows it (a batch in flight lands first); one that stores another state
+    (pasted after the original grew on, or from another file) keeps its own.
+    Returns the objects given a new uid."""
     from . import tick  # tick imports this module
     by_uid = {}
     for o in bpy.data.objects:
-        if is_growth(o):
+        if is_growth(o) and o.library is None:  # linked from another file: read-only
             by_uid.setdefault(o.velogrow.uid, []).append(o)
     moved = []
     for uid, objs in by_uid.items():
@@ -82,20 +84,23 @@ def separate_duplicates():
         sess = _sessions.get(uid)
         owner = getattr(sess, "owner", None)
         keep = next((o for o in objs if o.name == owner), objs[0])
+        stored = (keep.get(STATE_KEY), keep.get(PROGRAM_KEY))
         state = None
-        if sess is not None:  # else no live growth: the stored states are the same
-            tick.settle(keep, sess)
-            state = sess.to_state()
         for o in objs:
             if o is keep:
                 continue
             o.velogrow.uid = uuid.uuid4().hex
+            o.velogrow.running = False  # a run goes on with the original only
             moved.append(o)
-            if state is not None:
-                _store(o, *state)  # its session is made from it when first used
+            if sess is None or (o.get(STATE_KEY), o.get(PROGRAM_KEY)) != stored:
+                continue  # no live growth, or a copy of another state: its own stands
+            if state is None:
+                tick.settle(keep, sess)
+                state = sess.to_state()
+            _store(o, *state)  # its session is made from it when first used
     groups = {}
     for o in bpy.data.objects:
-        ng = points_group(o) if is_growth(o) else None
+        ng = points_group(o) if is_growth(o) and o.library is None else None
         if ng is not None:
             groups.setdefault(ng.name, []).append(o)
     for objs in groups.values():
@@ -457,8 +462,9 @@ def stream(obj, sess, surface=None):
 
 
 def keep_transform(obj):
-    """Puts back the object matrix a growth was streamed with when Apply Transform (Ctrl-A)
-    or Set Origin moved it into the mesh. Those keep the world shape by rewriting the mesh,
+    """Puts back the object matrix a growth was last seen with when Apply Transform (Ctrl-A)
+    or Set Origin moved it into the mesh (called on every depsgraph update of the object:
+    a move since the last stream is kept as the matrix to put back). Those keep the world shape by rewriting the mesh,
     but the surface lives in object space in spacing units (the scale holds the spacing), so
     the next stream made the growth jump: 10x larger at a 0.1 spacing, or off by the origin's
     move. Any other change of the mesh (it no longer shows the same world points) is left to
@@ -473,6 +479,8 @@ def keep_transform(obj):
         return False
     now = np.array([me.vertices[int(i)].co[:] for i in idx], dtype=np.float32)
     if np.array_equal(now, co):
+        # The mesh is as streamed: the object may have moved (G, R, S), which is its own.
+        sess.shown = (obj.matrix_world.copy(), idx, co)
         return False
     w_new, w_old = np.array(obj.matrix_world), np.array(matrix)
     world_new = now @ w_new[:3, :3].T + w_new[:3, 3]

@@ -57,17 +57,21 @@ def _depsgraph_post(_scene=None, depsgraph=None, *_args):
     # A deleted growth object's session is closed (its worker and memory
     # freed), a copied one gets its own. Cheap on every update: the objects
     # are only looked through when their number changed.
-    n = len(bpy.data.objects)
-    if n != _object_count[0]:
-        _object_count[0] = n
-        bridge.drop_orphan_sessions()
-        bridge.separate_duplicates()
-    # Apply Transform and Set Origin rewrite a growth object's mesh (and its matrix).
-    for u in getattr(depsgraph, "updates", ()):
-        if u.is_updated_geometry and isinstance(u.id, bpy.types.Object):
-            obj = u.id.original
-            if bridge.is_growth(obj):
-                bridge.keep_transform(obj)
+    try:
+        n = len(bpy.data.objects)
+        if n != _object_count[0]:
+            _object_count[0] = n
+            bridge.drop_orphan_sessions()
+            bridge.separate_duplicates()
+        # Apply Transform and Set Origin rewrite a growth object's mesh (and its matrix).
+        for u in getattr(depsgraph, "updates", ()):
+            if ((u.is_updated_geometry or u.is_updated_transform)
+                    and isinstance(u.id, bpy.types.Object)):
+                obj = u.id.original
+                if bridge.is_growth(obj) and obj.library is None:
+                    bridge.keep_transform(obj)
+    except Exception as exc:  # a handler must not fail every update
+        print(f"velogrow: {exc}")
 
 
 def clear_running_flags():

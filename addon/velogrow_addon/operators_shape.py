@@ -161,11 +161,15 @@ def check_axis_speed(what, rate, s, axis, mask):
     a = np.asarray(axis, dtype=np.float64)
     far = float(np.max(np.linalg.norm(p - np.outer(p @ a, a), axis=1)))
     fastest = abs(rate) * far
-    if fastest > MAX_SPEED:
+    # Float rounding of `far` (10.00000045 for 10) must not refuse the value suggested.
+    if fastest > MAX_SPEED * (1.0 + 1e-5):
+        x = MAX_SPEED / far
+        unit = 10.0 ** (math.floor(math.log10(x)) - 2)  # three digits, rounded down
+        most = math.floor(x * (1.0 + 1e-5) / unit) * unit
         raise SessionError(
             f"{what} {rate:g} would move the points farthest from the axis ({far:.3g} "
             f"spacings out) at {fastest:.3g} spacings/s, more than {MAX_SPEED:g}; use at most "
-            f"{MAX_SPEED / far:.3g} here")
+            f"{most:g} here")
 
 
 class VELOGROW_OT_gravity(_ShapeOperator, bpy.types.Operator):

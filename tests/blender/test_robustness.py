@@ -209,12 +209,13 @@ def test_gravity_and_twist_may_not_start_points_past_the_speed_bound(clean_scene
     obj, sess = growth(addon, "SPHERE", size=2.0, spacing=0.2)  # radius 5 spacings
     before = sess.surface.to_bytes()
     with pytest.raises(RuntimeError, match=r"Strength 100 would move .* \(5(\.\d+)? spacings out\) "
-                       r"at 5\d\d spacings/s, more than 100; use at most (19\.\d|20(\.\d)?) here$"):
+                       r"at 5\d\d spacings/s, more than 100; use at most (19\.\d|20(\.\d)?) here$") as e:
         bpy.ops.velogrow.gravity(strength=100.0)
+    most = float(str(e.value).split("use at most ")[1].split()[0])
     with pytest.raises(RuntimeError, match=r"Angular Speed \(rad/s\) -50 would move"):
         bpy.ops.velogrow.twist(angular_speed=-50.0)
     assert sess.surface.to_bytes() == before and not addon.native.vg.ops.active(sess.surface)
-    assert bpy.ops.velogrow.gravity(strength=15.0) == {'FINISHED'}
+    assert bpy.ops.velogrow.gravity(strength=most) == {'FINISHED'}  # the value it suggests
     assert bpy.ops.velogrow.twist(angular_speed=15.0) == {'FINISHED'}
     assert len(addon.native.vg.ops.active(sess.surface)) == 2
 
@@ -473,10 +474,13 @@ def test_a_copy_keeps_its_own_growth_and_display(clean_scene, addon, tmp_path):
     bpy.ops.velogrow.inflate(speed=1.0)
     assert bpy.ops.velogrow.step(count=2) == {'FINISHED'}
     shown = sess.surface.to_bytes()
+    obj.velogrow.running = True  # as in a modal Grow run
     assert bpy.ops.object.duplicate() == {'FINISHED'}
     dup = bpy.context.active_object
     bpy.context.view_layer.update()
+    obj.velogrow.running = False
     assert dup is not obj and dup.velogrow.uid != obj.velogrow.uid
+    assert not dup.velogrow.running  # the run goes on with the original only
     assert addon.bridge.stored_state(dup) == shown
     br = addon.bridge
     assert br.points_group(dup) != br.points_group(obj)
@@ -501,6 +505,9 @@ def test_apply_transform_or_set_origin_does_not_make_the_growth_jump(clean_scene
     obj.rotation_euler = (0.3, 0.0, 0.5)
     bpy.ops.velogrow.inflate(speed=1.0)
     bpy.context.view_layer.update()
+    obj.location.x += 1.0  # moved since the last stream: the move is the user's to keep
+    obj.rotation_euler.z += 0.4
+    bpy.context.view_layer.update()
     before = world_positions(obj)
     matrix = obj.matrix_world.copy()
     for o in bpy.context.selected_objects:
@@ -520,6 +527,26 @@ def test_apply_transform_or_set_origin_does_not_make_the_growth_jump(clean_scene
     after = world_positions(obj)
     assert np.abs(after - np.array(matrix.translation)).max() < 1.3 * np.abs(
         before - np.array(matrix.translation)).max()  # grew by a step, did not jump
+
+
+def test_a_pasted_copy_of_an_older_growth_keeps_it(clean_scene, addon, tmp_path):
+    # Ctrl-C, grow on, Ctrl-V: the paste was given the original's current growth, not the one
+    # copied (a paste from another version of the file lost that version's growth).
+    obj, sess = growth(addon, "SPHERE", size=2.0, spacing=0.2)
+    bpy.ops.velogrow.inflate(speed=1.0)
+    copied = sess.surface.to_bytes()
+    path = str(tmp_path / "clipboard.blend")
+    bpy.data.libraries.write(path, {obj})  # what Ctrl-C writes
+    assert bpy.ops.velogrow.step(count=4) == {'FINISHED'}
+    with bpy.data.libraries.load(path) as (src, dst):  # what Ctrl-V reads
+        dst.objects = list(src.objects)
+    pasted = dst.objects[0]
+    bpy.context.scene.collection.objects.link(pasted)
+    bpy.context.view_layer.update()
+    assert pasted.velogrow.uid != obj.velogrow.uid
+    assert addon.bridge.stored_state(pasted) == copied
+    assert addon.bridge.session_for(pasted).surface.to_bytes() == copied
+    assert sess.surface.steps_done == 4 and addon.bridge.session_for(obj) is sess
 
 
 def test_a_save_while_a_batch_is_in_flight_stores_what_it_shows(clean_scene, addon, tmp_path):
