@@ -456,6 +456,7 @@ def stream(obj, sess, surface=None):
         me.polygons.foreach_set("use_smooth", np.ones(len(me.polygons), dtype=bool))
     if sess is not None:
         sess.last_time, sess.last_points = float(s.time), n
+    if sess is not None and n > 0:
         idx = np.unique(np.array([0, n // 3, (2 * n) // 3, n - 1], dtype=np.int64))
         sess.shown = (obj.matrix_world.copy(), idx, np.array(s.positions[idx], dtype=np.float32))
     return n
@@ -463,12 +464,12 @@ def stream(obj, sess, surface=None):
 
 def keep_transform(obj):
     """Puts back the object matrix a growth was last seen with when Apply Transform (Ctrl-A)
-    or Set Origin moved it into the mesh (called on every depsgraph update of the object:
-    a move since the last stream is kept as the matrix to put back). Those keep the world shape by rewriting the mesh,
+    or Set Origin moved it into the mesh. Those keep the world shape by rewriting the mesh,
     but the surface lives in object space in spacing units (the scale holds the spacing), so
     the next stream made the growth jump: 10x larger at a 0.1 spacing, or off by the origin's
-    move. Any other change of the mesh (it no longer shows the same world points) is left to
-    the next stream. Returns True when the matrix was put back."""
+    move. Called on every depsgraph update of the object, so a move (G, R, S) since the last
+    stream is the matrix put back. Any other change of the mesh (it no longer shows the same
+    world points) is left to the next stream. Returns True when the matrix was put back."""
     sess = _sessions.get(obj.velogrow.uid)
     shown = getattr(sess, "shown", None)
     if shown is None or obj.mode != 'OBJECT':

@@ -208,8 +208,9 @@ def test_gravity_and_twist_may_not_start_points_past_the_speed_bound(clean_scene
     # across moved its rim at 500 spacings/s (a step ran for a minute, then failed check()).
     obj, sess = growth(addon, "SPHERE", size=2.0, spacing=0.2)  # radius 5 spacings
     before = sess.surface.to_bytes()
-    with pytest.raises(RuntimeError, match=r"Strength 100 would move .* \(5(\.\d+)? spacings out\) "
-                       r"at 5\d\d spacings/s, more than 100; use at most (19\.\d|20(\.\d)?) here$") as e:
+    with pytest.raises(RuntimeError, match=r"Strength 100 would move .* \(5(\.\d+)? spacings "
+                       r"out\) at 5\d\d spacings/s, more than 100; use at most "
+                       r"(19\.\d|20(\.\d)?) here$") as e:
         bpy.ops.velogrow.gravity(strength=100.0)
     most = float(str(e.value).split("use at most ")[1].split()[0])
     with pytest.raises(RuntimeError, match=r"Angular Speed \(rad/s\) -50 would move"):
