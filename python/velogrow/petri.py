@@ -2,7 +2,7 @@
 
 The net's structure, marking and transition evaluation live in C++
 (``velogrow/auto/petri_net.hpp``); this module binds operator calls to places
-and drives the net alongside ``Surface.step()``. A net is a dict (or a JSON /
+and drives the net alongside ``Surface.step()``. A net is a dict (or JSON text, or a JSON /
 TOML file holding the same)::
 
     {
@@ -135,6 +135,16 @@ def _operator(where: str, call) -> tuple:
 
 
 def _load(spec: Spec) -> dict:
+    if isinstance(spec, str) and spec.lstrip().startswith("{"):
+        # JSON text (it was read as a file name: "cannot read net file {"name": ...").
+        try:
+            d = json.loads(spec)
+        except (json.JSONDecodeError, RecursionError) as exc:
+            raise _core.FileFormatError(f"the net's JSON text is not valid: {exc}") from None
+        if not isinstance(d, dict):
+            raise _core.FileFormatError(f"a net's JSON text must hold an object, got "
+                                        f"{type(d).__name__}")
+        return d
     if isinstance(spec, (str, pathlib.Path)):
         path = pathlib.Path(spec)
         try:
@@ -298,11 +308,20 @@ class PetriNet:
         return self._net.analyze(max_markings, cap)
 
     # --- running -------------------------------------------------------------
+    def _apply(self, s, pn: str, kind: str, calls) -> None:
+        # An operator's own message ("radius must be a finite number >= 0, got -2") did not
+        # say which net, place and call gave it; values are only checked when they are used.
+        for k, (fn, params) in enumerate(calls):
+            try:
+                fn(s, **params)
+            except _core.VelogrowError as exc:
+                raise type(exc)(f"net '{self.name}', place '{pn}', {kind}[{k}] "
+                                f"('{fn.__name__}'): {exc}") from exc
+
     def _enter_places(self, s, names: Iterable[str]) -> list:
         names = list(names)
         for pn in names:
-            for fn, params in self._enter[pn]:
-                fn(s, **params)
+            self._apply(s, pn, "on_enter", self._enter[pn])
         self._net.capture_references(s)
         return names
 
@@ -350,8 +369,7 @@ class PetriNet:
         if not self._net.started:
             self.start(s)
         for pn in self._net.marked:
-            for fn, params in self._while[pn]:
-                fn(s, **params)
+            self._apply(s, pn, "while_marked", self._while[pn])
 
     def advance(self, s) -> list:
         """Evaluates the transitions after a step and applies the operators of the

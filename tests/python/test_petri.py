@@ -125,6 +125,25 @@ def test_loads_from_json_file(tmp_path):
         PetriNet(bad)
 
 
+def test_loads_from_json_text():
+    # It was read as a file name: "cannot read net file {"name": ...".
+    net = PetriNet(json.dumps(tower()))
+    assert net.places == ["S1", "S2", "S3", "S4"]
+    with pytest.raises(vg.FileFormatError, match="JSON text is not valid"):
+        PetriNet('{"name": "tower", ')
+
+
+def test_an_operator_failing_in_a_running_net_names_the_net_place_and_call():
+    # Values are checked when the operator runs; the message was the operator's alone
+    # ("radius must be a finite number >= 0, got -2").
+    spec = tower()
+    spec["places"][1]["on_enter"][0]["params"]["radius"] = -2.0
+    s = vg.Surface.sphere(6.0)
+    with pytest.raises(vg.InvalidInputError, match=r"^net 'tower', place 'S2', on_enter\[0\] "
+                       r"\('select_plane_radius'\): radius must be .* got -2"):
+        run(s, PetriNet(spec), steps=5)
+
+
 def test_two_nets_run_on_one_surface():
     a, b = tower(2), tower(5)
     b["name"] = "other"
