@@ -93,6 +93,9 @@ def _grow(name: str, seed: int, params: dict, out: pathlib.Path, bar: bool) -> f
     from . import recipes
 
     recipes.validate(name, **params)  # an unknown name or parameter before any progress bar
+    if seed < 0:  # the bar showed "0step" before this was refused
+        from . import _core
+        raise _core.InvalidInputError(f"seed must be a non-negative integer, got {seed}")
     progress = None
     pbar = None
     if bar:

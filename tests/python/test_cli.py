@@ -152,4 +152,7 @@ def test_bad_numbers_and_seed_lists_get_a_message_not_a_traceback(tmp_path):
     # An unknown recipe is refused before the progress bar starts.
     r = cli("grow", "nope", "--out", out)
     assert r.returncode == 2 and "nope" in r.stderr and "step" not in r.stderr, r.stderr
+    # So is a negative seed (the bar showed "0step" first).
+    r = cli("grow", "tomato", "--seed", "-1", "--out", out)
+    assert r.returncode == 2 and "non-negative" in r.stderr and "step" not in r.stderr, r.stderr
     assert list(tmp_path.iterdir()) == []
