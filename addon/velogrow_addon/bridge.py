@@ -55,9 +55,19 @@ def session_for(obj):
         drop_orphan_sessions()  # deleted objects' sessions go when another opens
         if STATE_KEY not in obj:
             raise SessionError(f"'{obj.name}' has no stored growth state")
-        sess = Session.from_state(stored_state(obj), obj.get(PROGRAM_KEY, ""))
+        program = obj.get(PROGRAM_KEY, "")
+        sess = Session.from_state(stored_state(obj), program)
         sess.revision = props.revision
         _sessions[props.uid] = sess
+        sess.owner = obj.name
+        if '"branches"' in program:
+            # Its branch nets go on (they were restored only after undo or a file load: after
+            # the add-on was re-enabled, or in a copy, they were dropped at the next save).
+            from .operators_shape import restore_branches  # it imports this module
+            try:
+                restore_branches(obj, sess, program)
+            except Exception as exc:  # as after undo: the growth itself still opens
+                print(f"velogrow: could not continue the branch nets of {obj.name}: {exc}")
     sess.owner = obj.name
     return sess
 

@@ -47,6 +47,9 @@ def _save_pre(*_args):
 @persistent
 def _undo_post(*_args):
     bridge.drop_stale_sessions()
+    # An undo step taken during a run holds running = True (the panel said Pause, and the
+    # first press of Grow only cleared it).
+    clear_running_flags()
 
 
 _object_count = [-1]

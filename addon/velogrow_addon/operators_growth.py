@@ -552,6 +552,7 @@ class VELOGROW_OT_bake_sequence(_Guarded, bpy.types.Operator):
         every = self.every if self.every > 0 else st.bake_every
         count = self.count if self.count > 0 else st.bake_count
         sess = bridge.session_for(obj)
+        sess.wait()  # a running growth: bake between two steps, as Bake does
         coll = bpy.data.collections.new(f"{obj.name} Sequence")
         context.scene.collection.children.link(coll)
         frame0 = context.scene.frame_current
@@ -581,8 +582,15 @@ class VELOGROW_OT_bake_sequence(_Guarded, bpy.types.Operator):
                     o.keyframe_insert("hide_render", frame=f)
                 wm.progress_update(k + 1)
                 made += 1
+        except BaseException:
+            if made == 0:  # nothing baked: no empty collection is left behind
+                bpy.data.collections.remove(coll)
+            raise
         finally:
             wm.progress_end()
+        # The keys show one mesh per frame, but each object's own flags are those of its last
+        # key (hidden): nothing showed at the current frame until the frame changed.
+        context.scene.frame_set(frame0)
         bridge.stream(obj, sess)
         bridge.save_state(obj, sess)
         context.scene.frame_end = max(context.scene.frame_end, frame0 + made - 1)

@@ -5,6 +5,7 @@ mode and the tests call tick(obj, wait=True), which does one whole batch and
 streams it, so both exercise the same code.
 """
 
+import math
 import time
 from dataclasses import dataclass
 
@@ -97,6 +98,16 @@ def settle(obj, sess):
         r[1] += report.steps
 
 
+def batch_steps(props, s):
+    """Steps per tick, but no more than reach Stop at Time (a batch of 20 overshot a stop of
+    0.55 s to 2.0 s)."""
+    n = props.steps_per_tick
+    if props.stop_time > 0.0:
+        left = math.ceil((props.stop_time - s.time) / s.params.dt - 1e-6)
+        n = max(1, min(n, left))
+    return n
+
+
 def tick(obj, wait=False):
     """Advances the growth object one batch; returns a TickReport.
 
@@ -120,7 +131,8 @@ def tick(obj, wait=False):
     if reason:
         report.state, report.message = 'STOPPED', reason
         return report
-    sess.start(props.steps_per_tick, props.tick_budget_ms / 1000.0, props.max_points)
+    sess.start(batch_steps(props, sess.surface), props.tick_budget_ms / 1000.0,
+               props.max_points)
     if wait:
         report.steps, report.sim_s = sess.wait()
         _stream(obj, sess, report)

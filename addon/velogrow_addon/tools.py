@@ -200,7 +200,28 @@ def ray_hit(context, origin, direction, objects=None):
         n_local = surface_normal(pts, i, np.asarray(d))
         n = (inv.to_3x3().transposed() @ Vector(n_local.tolist())).normalized()
         best = Hit(obj, i, local, world, n, dist)
+    if best is not None and objects is None and nearest_other_hit(context, origin, direction) < (
+            best.distance * (1.0 - 1e-6)):
+        return None  # behind another object: a click on a cube put a thorn on the hidden growth
     return best
+
+
+def nearest_other_hit(context, origin, direction, casts=16):
+    """World distance along the ray to the nearest visible object that is not a growth object
+    (inf if none): growth objects and hidden ones are looked through."""
+    deps = context.evaluated_depsgraph_get()
+    start = Vector(origin)
+    d = Vector(direction).normalized()
+    o = start.copy()
+    for _ in range(casts):
+        hit, loc, _n, _i, ob, _m = context.scene.ray_cast(deps, o, d)
+        if not hit:
+            return math.inf
+        ob = getattr(ob, "original", ob)
+        if ob is not None and not bridge.is_growth(ob) and ob.visible_get():
+            return (loc - start).length
+        o = loc + d * (1e-5 * max(1.0, loc.length))  # past this hit, and on
+    return math.inf
 
 
 def mouse_ray(context, coord, region=None, rv3d=None):

@@ -299,11 +299,35 @@ def test_a_branch_net_stored_with_a_nan_is_left_out_when_the_nets_continue(clean
     prog["branches"].append(bad)
     obj[addon.bridge.PROGRAM_KEY] = json.dumps(prog)
     addon.bridge.close_all()
-    sess = addon.bridge.session_for(obj)
-    assert addon.operators_shape.restore_branches(obj, sess, obj[addon.bridge.PROGRAM_KEY]) == 1
+    sess = addon.bridge.session_for(obj)  # continues the nets it stores
     assert [b.k for b in sess.program.branches] == [0]
+    assert addon.operators_shape.restore_branches(obj, sess, obj[addon.bridge.PROGRAM_KEY]) == 0
     assert bpy.ops.velogrow.step(count=3) == {'FINISHED'}
     assert np.all(np.isfinite(sess.surface.positions))
+
+
+@pytest.mark.parametrize("how", ["re-enabled", "copied"])
+def test_branch_nets_go_on_in_a_session_made_again_or_a_copy(clean_scene, addon, how):
+    # Only undo and file loads restored them: after the add-on was disabled and enabled, or
+    # in a Shift-D copy, the growth went on without its nets and the next save dropped them.
+    obj, sess = growth(addon, "SPHERE", size=2.0, spacing=0.2)
+    assert bpy.ops.velogrow.branch_net(location=(1.0, 0.0, 0.0)) == {'FINISHED'}
+    assert bpy.ops.velogrow.step(count=3) == {'FINISHED'}
+    if how == "re-enabled":
+        addon.bridge.save_all()  # what disabling does, then the sessions close
+        addon.bridge.close_all()
+        target = obj
+    else:
+        assert bpy.ops.object.duplicate() == {'FINISHED'}
+        target = bpy.context.active_object
+        bpy.context.view_layer.update()
+        assert target is not obj
+    again = addon.bridge.session_for(target)
+    assert type(again.program).__name__ == "BranchGrowth"
+    assert [b.k for b in again.program.branches] == [0]
+    bpy.context.view_layer.objects.active = target
+    assert bpy.ops.velogrow.step(count=2) == {'FINISHED'}
+    assert '"branches"' in target[addon.bridge.PROGRAM_KEY]
 
 
 # --- Edit Mode ----------------------------------------------------------------------------
@@ -548,6 +572,44 @@ def test_a_pasted_copy_of_an_older_growth_keeps_it(clean_scene, addon, tmp_path)
     assert addon.bridge.stored_state(pasted) == copied
     assert addon.bridge.session_for(pasted).surface.to_bytes() == copied
     assert sess.surface.steps_done == 4 and addon.bridge.session_for(obj) is sess
+
+
+def test_a_run_stops_at_its_stop_time_whatever_its_steps_per_tick(clean_scene, addon):
+    # Each batch took the full Steps per Tick: a stop at 0.55 s ended at 2.0 s with 20.
+    obj, sess = growth(addon, "SPHERE", size=2.0, spacing=0.2)
+    bpy.ops.velogrow.inflate(speed=1.0)
+    obj.velogrow.steps_per_tick, obj.velogrow.stop_time = 20, 0.55
+    tick = addon.tick
+    tick.begin_run(obj)
+    rep = tick.tick(obj, wait=True)
+    while rep.state != 'STOPPED':
+        rep = tick.tick(obj, wait=True)
+    tick.end_run(obj)
+    assert sess.surface.time == pytest.approx(0.6, abs=1e-6)
+    assert "stop time 0.55 s reached" in rep.message
+
+
+def test_undo_leaves_no_run_flag_without_a_run(clean_scene, addon):
+    # An undo step taken during a run held running = True: the panel said Pause with nothing
+    # running, and the first press of Grow only cleared it.
+    obj, sess = growth(addon, "SPHERE", size=2.0, spacing=0.2)
+    obj.velogrow.running = True  # as an undo step stored during a run brings it back
+    addon.handlers._undo_post()
+    assert not obj.velogrow.running
+
+
+def test_bake_sequence_during_a_run_waits_and_shows_its_first_frame(clean_scene, addon):
+    # It was refused with "the growth is stepping" and left an empty collection; after a bake,
+    # no frame's mesh showed at the current frame until the frame changed.
+    obj, sess = growth(addon, "SPHERE", size=2.0, spacing=0.2)
+    bpy.ops.velogrow.inflate(speed=1.0)
+    sess.start(30)
+    assert sess.busy
+    assert bpy.ops.velogrow.bake_sequence(every=2, count=3) == {'FINISHED'}
+    assert sess.surface.steps_done == 34
+    objs = sorted(bpy.data.collections[f"{obj.name} Sequence"].objects, key=lambda o: o.name)
+    assert [not o.hide_viewport for o in objs] == [True, False, False]
+    assert [not o.hide_render for o in objs] == [True, False, False]
 
 
 def test_a_save_while_a_batch_is_in_flight_stores_what_it_shows(clean_scene, addon, tmp_path):

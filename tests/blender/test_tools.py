@@ -102,6 +102,27 @@ def test_a_ray_hits_the_streamed_points_of_a_scaled_object(clean_scene, addon):
     assert tools.ray_hit(bpy.context, Vector((0.0, -10.0, 3.0)), Vector((0.0, 1.0, 0.0))) is None
 
 
+def test_a_ray_stops_at_an_object_in_front_of_the_growth(clean_scene, addon):
+    # Only growth objects were looked at: a click on a cube in front put a thorn on the
+    # sphere hidden behind it.
+    obj, sess = growth(addon, "SPHERE", size=2.0, spacing=0.1)
+    tools = addon.tools
+    ray = (Vector((0.0, -10.0, 0.2)), Vector((0.0, 1.0, 0.0)))
+    assert tools.ray_hit(bpy.context, *ray) is not None
+    bpy.ops.mesh.primitive_cube_add(size=1.0, location=(0.0, -4.0, 0.0))
+    cube = bpy.context.active_object
+    bpy.context.view_layer.update()
+    assert tools.nearest_other_hit(bpy.context, *ray) == pytest.approx(5.5, abs=1e-4)
+    assert tools.ray_hit(bpy.context, *ray) is None
+    cube.hide_set(True)  # hidden (as a mesh grown from is): looked through
+    bpy.context.view_layer.update()
+    assert tools.ray_hit(bpy.context, *ray).obj == obj
+    cube.hide_set(False)
+    cube.location = (0.0, 4.0, 0.0)  # behind the growth
+    bpy.context.view_layer.update()
+    assert tools.ray_hit(bpy.context, *ray).obj == obj
+
+
 # --- every tool shapes the surface where it is applied -----------------------------------
 
 
@@ -223,19 +244,29 @@ def test_a_click_is_one_undo_step(clean_scene, addon, kind):
 
 
 def test_undo_of_a_click_during_a_run_keeps_the_growth_before_it(clean_scene, addon):
+    import time
+    import types
     obj, sess = growing_sphere(addon)
     name = obj.name
     bpy.ops.ed.undo_push(message="start")
-    obj.velogrow.running = True  # as the modal Grow operator sets it
-    ticks(addon, obj, 3)  # grown, not stored: the run has not stopped
-    pre = surface_bytes(addon, obj)
-    assert addon.tools.apply_kind(bpy.context, 'THORN', (0.0, 0.0, 1.0)) == {'FINISHED'}
-    assert bpy.ops.ed.undo() == {'FINISHED'}
-    obj = bpy.data.objects[name]
-    assert surface_bytes(addon, obj) == pre  # the surface as it was clicked
-    assert obj.velogrow.running
-    ticks(addon, obj, 2)  # and the run goes on
-    addon.bridge.session_for(obj).surface.check()
+    # As the modal Grow operator sets them: the flag, and its run (undo clears a flag without
+    # a live run).
+    obj.velogrow.running = True
+    runs = addon.operators_growth._modal_runs
+    runs[obj.velogrow.uid] = types.SimpleNamespace(seen=time.perf_counter(), kind="GROW",
+                                                   end=lambda: None)
+    try:
+        ticks(addon, obj, 3)  # grown, not stored: the run has not stopped
+        pre = surface_bytes(addon, obj)
+        assert addon.tools.apply_kind(bpy.context, 'THORN', (0.0, 0.0, 1.0)) == {'FINISHED'}
+        assert bpy.ops.ed.undo() == {'FINISHED'}
+        obj = bpy.data.objects[name]
+        assert surface_bytes(addon, obj) == pre  # the surface as it was clicked
+        assert obj.velogrow.running
+        ticks(addon, obj, 2)  # and the run goes on
+        addon.bridge.session_for(obj).surface.check()
+    finally:
+        runs.clear()
 
 
 def test_undo_while_a_batch_is_in_flight_does_not_corrupt(clean_scene, addon):
