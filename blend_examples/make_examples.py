@@ -274,6 +274,7 @@ def make(addon, model, args):
     growth.name = f"{title} Growth"
     assert bpy.ops.velogrow.bake(decimate=0, name=f"{title} Baked") == {'FINISHED'}
     baked = bpy.context.scene.objects[f"{title} Baked"]
+    baked.data.materials.clear()  # the bake's own material shows the colours untinted
     baked.data.materials.append(surface_material(f"{title} Surface", *LOOK[model]))
     # The points show the thesis' velocity colours (blue: still, red to yellow: fast).
     growth.velogrow.color_mode = 'VELOCITY'

@@ -276,16 +276,18 @@ def unit_length(obj):
 # --- the point-cloud object ---------------------------------------------------------
 
 
-def _material():
-    mat = bpy.data.materials.get("velogrow points")
+def color_material(name, attribute):
+    """The material `name` (made once; a user's edits to it stay): a Principled BSDF whose
+    base colour is the point attribute `attribute`."""
+    mat = bpy.data.materials.get(name)
     if mat is not None:
         return mat
-    mat = bpy.data.materials.new("velogrow points")
+    mat = bpy.data.materials.new(name)
     mat.use_nodes = True
     nt = mat.node_tree
     bsdf = next(n for n in nt.nodes if n.type == 'BSDF_PRINCIPLED')
     attr = nt.nodes.new("ShaderNodeAttribute")
-    attr.attribute_name = COLOR_ATTR
+    attr.attribute_name = attribute
     attr.location = (-300, 200)
     nt.links.new(attr.outputs["Color"], bsdf.inputs["Base Color"])
     rough = bsdf.inputs.get("Roughness")
@@ -318,7 +320,7 @@ def _points_group(obj):
     setmat = nodes.new('GeometryNodeSetMaterial')
     setmat.name = "Set Material"
     setmat.location = (0, 0)
-    setmat.inputs["Material"].default_value = _material()
+    setmat.inputs["Material"].default_value = color_material("velogrow points", COLOR_ATTR)
     join = nodes.new('GeometryNodeJoinGeometry')
     join.name = "Join"
     join.location = (250, 0)
@@ -762,6 +764,8 @@ def mesh_from_baked(name, m, s, progress=None):
     rgba[:, :3] = m.colors
     col = me.color_attributes.new("Color", 'FLOAT_COLOR', 'POINT')
     col.data.foreach_set("color", rgba.ravel())
+    # Renders in the surface's colours (they rendered grey: the mesh had no material).
+    me.materials.append(color_material("velogrow baked", "Color"))
     uv = me.uv_layers.new(name="UVMap")
     uv.data.foreach_set("uv", np.ascontiguousarray(m.uvs[faces.ravel()], dtype=np.float32).ravel())
     if progress:

@@ -8,7 +8,7 @@ import numpy as np
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, StringProperty
 from mathutils import Matrix, Vector
 
-from . import bridge, native, tick as tick_mod
+from . import bridge, native, properties, tick as tick_mod
 from .errors import message, user_errors
 from .session import RecipeProgram, SessionError
 
@@ -501,6 +501,17 @@ class VELOGROW_OT_step(_Guarded, bpy.types.Operator):
         return {'FINISHED'}
 
 
+_PANEL = [('PANEL', "Panel", "The Bake panel's setting")]
+
+
+def bake_options(context, method='PANEL', normals='PANEL'):
+    """Surface.to_mesh's method and normals: the operator's, or the Bake panel's."""
+    st = context.scene.velogrow
+    method = st.bake_method if method == 'PANEL' else method
+    normals = st.bake_normals if normals == 'PANEL' else normals
+    return {"method": method.lower(), "normals": normals.lower()}
+
+
 class VELOGROW_OT_bake(_Guarded, bpy.types.Operator):
     """Bake the active growth object into a mesh object"""
     bl_idname = "velogrow.bake"
@@ -509,6 +520,8 @@ class VELOGROW_OT_bake(_Guarded, bpy.types.Operator):
 
     decimate: IntProperty(name="Decimate to Faces", default=-1, min=-1,
                           description="Target face count; 0 keeps all; -1: the panel's value")
+    method: EnumProperty(name="Faces", items=properties.BAKE_METHODS + _PANEL, default='PANEL')
+    normals: EnumProperty(name="Normals", items=properties.BAKE_NORMALS + _PANEL, default='PANEL')
     name: StringProperty(name="Name", default="")
 
     def run(self, context):
@@ -521,7 +534,8 @@ class VELOGROW_OT_bake(_Guarded, bpy.types.Operator):
         wm.progress_begin(0.0, 1.0)
         try:
             wm.progress_update(0.05)
-            m = s.to_mesh(decimate=dec if dec > 0 else None)
+            m = s.to_mesh(decimate=dec if dec > 0 else None,
+                          **bake_options(context, self.method, self.normals))
             wm.progress_update(0.4)
             name = self.name or f"{obj.name} Baked"
             me = bridge.mesh_from_baked(name, m, s,
@@ -568,7 +582,8 @@ class VELOGROW_OT_bake_sequence(_Guarded, bpy.types.Operator):
                     # The growth stopped short of this frame's steps: no more frames.
                     budget = budget_message(obj, s, sess.too_fast)
                     break
-                me = bridge.mesh_from_baked(f"{obj.name} {k:03d}", s.to_mesh(), s)
+                me = bridge.mesh_from_baked(f"{obj.name} {k:03d}",
+                                            s.to_mesh(**bake_options(context)), s)
                 o = bpy.data.objects.new(me.name, me)
                 coll.objects.link(o)
                 o.matrix_world = obj.matrix_world.copy()

@@ -216,7 +216,10 @@ class VELOGROW_PT_bake(_GrowPanel, bpy.types.Panel):
     def draw(self, context):
         st = context.scene.velogrow
         layout = self.layout
-        layout.prop(st, "bake_decimate")
+        col = layout.column(align=True)
+        col.prop(st, "bake_method")
+        col.prop(st, "bake_normals")
+        col.prop(st, "bake_decimate")
         layout.operator("velogrow.bake", icon='MESH_DATA')
         col = layout.column(align=True)
         row = col.row(align=True)

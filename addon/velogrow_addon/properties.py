@@ -83,6 +83,14 @@ def _recipe_items(self, context):
     return _RECIPE_ITEMS
 
 
+#: Surface.to_mesh's method and normals.
+BAKE_METHODS = [('TRIANGULATION', "Triangulation", "The surface's own triangles"),
+                ('OUTERMOST', "Outermost", "The thesis' outermost triangles, repaired where they "
+                 "leave holes")]
+BAKE_NORMALS = [('POINTS', "Points", "The points' normals (smooth)"),
+                ('FACES', "Faces", "Recomputed from the faces")]
+
+
 class VELOGROW_PG_recipe_param(bpy.types.PropertyGroup):
     value: FloatProperty(name="Value")
     ivalue: IntProperty(name="Value")  # shown and used for integer parameters
@@ -192,6 +200,8 @@ class VELOGROW_PG_settings(bpy.types.PropertyGroup):
                                      min=0.0, max=1.0, size=3)
     bake_decimate: IntProperty(name="Decimate to Faces", default=0, min=0,
                                description="Target face count of the baked mesh; 0 keeps all")
+    bake_method: EnumProperty(name="Faces", items=BAKE_METHODS, default='TRIANGULATION')
+    bake_normals: EnumProperty(name="Normals", items=BAKE_NORMALS, default='POINTS')
     bake_every: IntProperty(name="Every k Steps", default=5, min=1)
     bake_count: IntProperty(name="Frames", default=10, min=1, max=1000)
 

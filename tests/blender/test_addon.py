@@ -366,6 +366,49 @@ def test_bake_makes_a_closed_mesh_with_normals_colors_uvs_and_labels(clean_scene
     assert len(small.polygons) <= 420 and np.all(edge_face_counts(small) == 2)
 
 
+@pytest.mark.parametrize("method,normals", [("OUTERMOST", "FACES"), ("TRIANGULATION", "POINTS")])
+def test_bake_takes_the_method_and_normals_and_renders_in_colour(clean_scene, addon, method,
+                                                                  normals):
+    # The add-on offered decimation only, and its meshes had no material (they rendered grey).
+    obj, sess = growth(addon, "SPHERE", size=2.0, spacing=0.2)
+    s = sess.surface
+    # Points that keep their own normals while the sphere is sheared: the two kinds differ.
+    s.params.face_normals = False
+    p = np.asarray(s.positions)
+    s.velocities = np.where(p[:, 2:] > 0.0, [[2.0, 0.0, 0.0]], [[0.0, 0.0, 0.0]]).astype(
+        np.float32)
+    sess.step(3)
+    addon.bridge.stream(obj, sess)
+    a, b = (np.asarray(sess.surface.to_mesh(normals=n).normals) for n in ("points", "faces"))
+    assert np.abs(a - b).max() > 0.1
+    st = bpy.context.scene.velogrow
+    st.bake_method, st.bake_normals = method, normals
+    assert addon.operators_growth.bake_options(bpy.context) == {"method": method.lower(),
+                                                                "normals": normals.lower()}
+    assert bpy.ops.velogrow.bake(name="b") == {'FINISHED'}
+    me = bpy.data.objects["b"].data
+    m = sess.surface.to_mesh(method=method.lower(), normals=normals.lower())
+    assert len(me.polygons) == len(m.faces)
+    split = np.empty(len(me.loops) * 3, dtype=np.float32)
+    if hasattr(me, "calc_normals_split"):  # Blender < 4.1
+        me.calc_normals_split()
+        me.loops.foreach_get("normal", split)
+    else:
+        me.corner_normals.foreach_get("vector", split)
+    loops = np.empty(len(me.loops), dtype=np.int32)
+    me.loops.foreach_get("vertex_index", loops)
+    # Custom normals are stored packed (to about 1e-4).
+    np.testing.assert_allclose(split.reshape(-1, 3), np.asarray(m.normals)[loops], atol=2e-3)
+    mat = me.materials[0]
+    attr = next(n for n in mat.node_tree.nodes if n.type == 'ATTRIBUTE')
+    assert attr.attribute_name == "Color" and attr.outputs["Color"].is_linked
+    assert attr.attribute_name in me.color_attributes
+    # The operator's own choice wins over the panel's.
+    other = "FACES" if normals == "POINTS" else "POINTS"
+    assert bpy.ops.velogrow.bake(name="c", normals=other) == {'FINISHED'}
+    assert bpy.data.objects["c"].data.materials[0] == mat  # one material, made once
+
+
 def test_bake_sequence_keys_one_mesh_per_frame(clean_scene, addon):
     obj, sess = growth(addon, "SPHERE", size=2.0, spacing=0.2)
     bpy.ops.velogrow.inflate(speed=2.0)
