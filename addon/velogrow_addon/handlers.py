@@ -33,12 +33,18 @@ def _save_pre(*_args):
     # A save (and the autosave that shares this path) stores every session,
     # a running one once its batch in flight has landed (one batch: at most
     # the run's time budget per tick).
-    bridge.separate_duplicates()
+    try:
+        bridge.separate_duplicates()
+    except Exception as exc:  # never block a save
+        print(f"velogrow: could not separate copied growth objects: {exc}")
     for obj in bpy.data.objects:
         if bridge.is_growth(obj) and obj.velogrow.uid in bridge._sessions:
             sess = bridge._sessions[obj.velogrow.uid]
             try:
                 tick.settle(obj, sess)
+            except Exception as exc:  # a failed batch: the growth before it is stored
+                print(f"velogrow: {obj.name}: {exc}")
+            try:
                 bridge.save_state(obj, sess)
             except Exception as exc:  # never block a save
                 print(f"velogrow: could not store {obj.name}: {exc}")
