@@ -59,7 +59,6 @@ def session_for(obj):
         sess = Session.from_state(stored_state(obj), program)
         sess.revision = props.revision
         _sessions[props.uid] = sess
-        sess.owner = obj.name
         if '"branches"' in program:
             # Its branch nets go on (they were restored only after undo or a file load: after
             # the add-on was re-enabled, or in a copy, they were dropped at the next save).
