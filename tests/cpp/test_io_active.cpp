@@ -2,6 +2,7 @@
 // and parameters, rebuilt exactly (a loaded surface continues bit for bit as
 // the saved one), old files without them still load, and broken records are
 // rejected with a message naming the problem.
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstring>
@@ -215,6 +216,48 @@ TEST(IoActive, UnendingOperatorContinuesAndDetachesIdentically) {
   detach_active(b, "thorn1"); // stops the thorn's points, removes its channels
   EXPECT_EQ(serialize_binary(b), serialize_binary(s));
   EXPECT_FALSE(b.int_channels().count("thorn1"));
+}
+
+TEST(IoActive, LiveThornIsStoredSparsely) {
+  // Off the thorn its channels hold zeros (membership, velocity share) and
+  // the positions (origins): the file stores only the thorn's points.
+  Surface s = make_sphere(8.0f, Params{});
+  inflate(s, 1.0f);
+  ThornParams tp;
+  tp.radius = 2.5f;
+  thorn(s, glm::vec3(0.0f, 0.0f, 8.0f), tp);
+  s.step(4); // every point moved, and points were spawned
+  ASSERT_GT(s.num_points(), 800);
+  const auto &m = s.int_channel("thorn1");
+  const auto members =
+      static_cast<uint32_t>(std::count_if(m.begin(), m.end(), [](int32_t v) { return v != 0; }));
+  ASSERT_GT(members, 10u);
+  ASSERT_LT(members, static_cast<uint32_t>(s.num_points()) / 8);
+  const std::string bytes = serialize_binary(s);
+  const auto u32_at = [&](std::size_t at) {
+    uint32_t v = 0;
+    for (int k = 3; k >= 0; --k)
+      v = (v << 8) | static_cast<uint8_t>(bytes[at + static_cast<std::size_t>(k)]);
+    return v;
+  };
+  const std::pair<const char *, int> want[] = {
+      {"thorn1", 1},    {"thorn1.dvx", 1}, {"thorn1.dvy", 1}, {"thorn1.dvz", 1},
+      {"thorn1.ox", 2}, {"thorn1.oy", 3},  {"thorn1.oz", 4}};
+  for (const auto &[name, encoding] : want) {
+    SCOPED_TRACE(name);
+    const std::string key =
+        std::string(1, static_cast<char>(std::strlen(name))) + std::string(3, '\0') + name;
+    const std::size_t at = bytes.find(key);
+    ASSERT_NE(at, std::string::npos);
+    EXPECT_EQ(bytes[at + key.size()], encoding);
+    EXPECT_LE(u32_at(at + key.size() + 1), members);
+  }
+  EXPECT_EQ(u32_at(bytes.find(std::string("\x06\0\0\0thorn1", 10)) + 11), members);
+  // And it continues exactly as the unsaved surface.
+  Surface b = deserialize_binary(bytes);
+  s.step(3);
+  b.step(3);
+  EXPECT_EQ(serialize_binary(b), serialize_binary(s));
 }
 
 TEST(IoActive, NewOperatorsAfterLoadingGetFreshNames) {

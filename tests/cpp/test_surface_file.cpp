@@ -397,7 +397,7 @@ TEST(SurfaceFile, HeaderErrorsNameTheProblem) {
   EXPECT_HAS(binary_error("hello"), "bad magic");
   b = bytes;
   put_u32(b, kVersionAt, 7);
-  EXPECT_HAS(binary_error(b), "unsupported format version 7 (this build reads 1 to 2)");
+  EXPECT_HAS(binary_error(b), "unsupported format version 7 (this build reads 1 to 3)");
   b = bytes;
   put_u32(b, kMarkerAt, 0x04030201u);
   EXPECT_HAS(binary_error(b), "big-endian");
@@ -476,6 +476,109 @@ TEST(SurfaceFile, HostileContentBehindAValidChecksumIsRejected) {
     reseal(b);
     EXPECT_HAS(binary_error(b), "duplicate channel name 'weight'");
   }
+}
+
+// --- sparse channels (version 3) ------------------------------------------------
+
+namespace {
+/// Offset of the encoding byte of the named channel (just after its name).
+std::size_t encoding_at(const std::string &bytes, const std::string &name) {
+  const std::string key =
+      std::string(1, static_cast<char>(name.size())) + std::string(3, '\0') + name;
+  const std::size_t at = bytes.find(key);
+  EXPECT_NE(at, std::string::npos) << name;
+  return at + key.size();
+}
+
+/// The test surface with channels that are mostly zero, mostly a coordinate
+/// of the position, or mostly neither, with awkward values where they differ.
+Surface make_sparse_surface() {
+  Surface s = make_test_surface();
+  auto &z = s.float_channel("zero_but_two");
+  z[3] = -0.0f; // differs from +0 bit for bit
+  z[8] = 1e-40f;
+  auto &y = s.float_channel("y_but_one");
+  for (int32_t i = 0; i < s.num_points(); ++i)
+    y[i] = s.positions()[i].y;
+  y[9] = 7.5f;
+  auto &m = s.int_channel("members");
+  m[0] = 1;
+  m[9] = std::numeric_limits<int32_t>::min();
+  return s;
+}
+} // namespace
+
+TEST(SurfaceFile, SparseChannelsRoundTripBitExactAndSmaller) {
+  const Surface s = make_sparse_surface();
+  const std::string bytes = serialize_binary(s);
+  expect_same_surface(s, deserialize_binary(bytes));
+  EXPECT_EQ(bytes[encoding_at(bytes, "zero_but_two")], 1);
+  EXPECT_EQ(bytes[encoding_at(bytes, "y_but_one")], 3);
+  EXPECT_EQ(bytes[encoding_at(bytes, "members")], 1);
+  EXPECT_EQ(bytes[encoding_at(bytes, "name with spaces %")], 1);
+  EXPECT_EQ(bytes[encoding_at(bytes, "weight")], 0); // no value is 0 or a coordinate
+  EXPECT_EQ(bytes[encoding_at(bytes, "region")], 0);
+  // Sparse: encoding, count and 8 bytes an entry; dense: encoding and 4 a point.
+  const std::size_t at = encoding_at(bytes, "y_but_one");
+  EXPECT_EQ(bytes.substr(at + 1, 4), std::string("\x01\0\0\0", 4));
+  EXPECT_EQ(bytes.substr(at + 5, 4), std::string("\x09\0\0\0", 4));
+  // y_but_one's encoding, count, one entry; then zero_but_two's type, length, name.
+  EXPECT_EQ(encoding_at(bytes, "zero_but_two"), at + 1 + 4 + 8 + 1 + 4 + 12);
+  // A channel that is mostly a coordinate but has zeros too picks the base
+  // that fewer values differ from.
+  Surface t = s;
+  auto &x = t.float_channel("zero_but_two");
+  for (int32_t i = 0; i < 6; ++i)
+    x[i] = t.positions()[i].x;
+  const std::string tb = serialize_binary(t);
+  EXPECT_EQ(tb[encoding_at(tb, "zero_but_two")], 2);
+  expect_same_surface(t, deserialize_binary(tb));
+}
+
+TEST(SurfaceFile, VersionTwoFilesWithDenseChannelsStillLoad) {
+  Surface s = make_test_surface();
+  s.remove_channel("name with spaces %"); // all zero: written sparse
+  std::string b = serialize_binary(s);
+  // Version 2 had no encoding byte: drop the dense ones.
+  for (const char *name : {"region", "weight"}) {
+    const std::size_t at = encoding_at(b, name);
+    ASSERT_EQ(b[at], 0) << name;
+    b.erase(at, 1);
+  }
+  put_u32(b, kVersionAt, 2);
+  reseal(b);
+  expect_same_surface(s, deserialize_binary(b));
+}
+
+TEST(SurfaceFile, HostileSparseChannelsAreRejected) {
+  const Surface s = make_sparse_surface();
+  const std::string bytes = serialize_binary(s);
+  const std::size_t y = encoding_at(bytes, "y_but_one");
+  const std::size_t m = encoding_at(bytes, "members");
+  auto patched = [&](std::size_t at, uint32_t v, int width) {
+    std::string b = bytes;
+    if (width == 1)
+      b[at] = static_cast<char>(v);
+    else
+      put_u32(b, at, v);
+    reseal(b);
+    return binary_error(b);
+  };
+  EXPECT_HAS(patched(y, 5, 1), "channel 'y_but_one' has unknown encoding 5");
+  EXPECT_HAS(patched(m, 2, 1), "channel 'members' has unknown encoding 2");
+  EXPECT_HAS(patched(y + 1, 11, 4), "lists 11 sparse values");
+  EXPECT_HAS(patched(y + 1, 0xffffffffu, 4), "lists 4294967295 sparse values");
+  EXPECT_NE(patched(y + 1, 2, 4), ""); // its values run into the next channel
+  EXPECT_HAS(patched(y + 5, 10, 4), "sparse entry 0 names point 10");
+  // members: entries 0 and 9; make them 9 and 9, then 9 and 0.
+  EXPECT_HAS(patched(m + 5, 9, 4), "sparse entry 1 names point 9");
+  std::string b = bytes;
+  put_u32(b, m + 5, 9);
+  put_u32(b, m + 9, 0);
+  reseal(b);
+  EXPECT_HAS(binary_error(b), "in increasing order");
+  // A sparse channel's values are checked like dense ones.
+  EXPECT_HAS(patched(y + 9, 0x7fc00000u, 4), "non-finite");
 }
 
 TEST(SurfaceFile, TextErrorsNameTheLine) {

@@ -569,3 +569,26 @@ def test_a_step_count_past_two_to_the_53_is_a_format_error(steps, ok):
     else:
         with pytest.raises(vg.FileFormatError, match="steps_done"):
             vg.Surface.from_bytes(data)
+
+
+def test_live_thorns_add_only_their_points_to_the_state():
+    # Each live thorn keeps seven channels (membership, velocity share,
+    # origin); off the thorn they hold zeros and the positions, so the state
+    # stores 8 bytes per channel and thorn point, not 4 per channel and point.
+    s = vg.Surface.sphere(radius=10.0)
+    s.velocities = s.normals
+    for c in [(0, 0, 10), (10, 0, 0), (0, 10, 0)]:
+        vg.ops.thorn(s, center=c, radius=2.0)
+    s.step(3)
+    members = sum(int(np.count_nonzero(s.channel(f"thorn{k}"))) for k in (1, 2, 3))
+    assert 0 < members < s.num_points / 10
+    bare = s.copy()
+    vg.ops.detach(bare)
+    assert vg.ops.active(bare) == [] and not bare.channels
+    extra = len(s.to_bytes()) - len(bare.to_bytes())
+    names = sum(len(n) for n in s.channels)
+    records = 3 * (7 * 10 + 70)  # channel headers, operator records
+    assert extra <= 7 * 8 * members + names + records, (extra, members, s.num_points)
+    loaded = vg.Surface.from_bytes(s.to_bytes())
+    for name in s.channels:
+        assert np.array_equal(bits(loaded.channel(name)), bits(s.channel(name))), name

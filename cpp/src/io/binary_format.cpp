@@ -29,6 +29,17 @@ constexpr std::size_t kArraysAt = 85;
 constexpr std::size_t kMinPointBytes = 4 * 12 + 8 + 2;
 constexpr uint8_t kFloatChannel = 0;
 constexpr uint8_t kIntChannel = 1;
+// Channel encodings (version 3 on; binary_format.hpp).
+constexpr uint8_t kDense = 0;
+constexpr uint8_t kSparseZero = 1;
+constexpr uint8_t kSparsePosition = 2; // + axis: 2 x, 3 y, 4 z
+constexpr uint8_t kLastEncoding = kSparsePosition + 2;
+
+/// Bits of the value the encoding leaves out at point i (zero, or a
+/// coordinate of its position).
+uint32_t base_bits(uint8_t encoding, const glm::vec3 *P, std::size_t i) {
+  return encoding == kSparseZero ? 0u : std::bit_cast<uint32_t>(P[i][encoding - kSparsePosition]);
+}
 
 class Writer {
 public:
@@ -53,7 +64,7 @@ public:
         out_.append(reinterpret_cast<const char *>(data), count * sizeof(T));
     } else {
       for (std::size_t i = 0; i < count; ++i) {
-        if constexpr (std::is_same_v<T, float> || std::is_same_v<T, int32_t>) {
+        if constexpr (sizeof(T) == 4) {
           u32(std::bit_cast<uint32_t>(data[i]));
         } else {
           for (int c = 0; c < data[i].length(); ++c)
@@ -67,6 +78,48 @@ public:
 private:
   std::string out_;
 };
+
+/// Writes a channel's encoding and values: sparse against the base (zero,
+/// or for a float channel one coordinate of the position) that the fewest
+/// values differ from, when fewer than half do; dense otherwise. Lossless:
+/// values are compared bit by bit. Thorn membership and velocity shares
+/// are zero off the thorn, and its origins equal the positions there
+/// (ops/thorn.cpp), so a live thorn stores little more than its members.
+template <class T>
+void write_channel(Writer &w, const Array<T> &ch, const glm::vec3 *P, bool is_float) {
+  const std::size_t n = ch.size();
+  const auto *bits = reinterpret_cast<const uint32_t *>(ch.data());
+  static_assert(sizeof(T) == 4);
+  uint8_t best = kDense;
+  std::size_t best_count = n / 2; // sparse must differ at fewer than half
+  const uint8_t last = is_float ? kLastEncoding : kSparseZero;
+  for (uint8_t e = kSparseZero; e <= last; ++e) {
+    std::size_t count = 0;
+    for (std::size_t i = 0; i < n && count < best_count; ++i)
+      count += bits[i] != base_bits(e, P, i);
+    if (count < best_count) {
+      best = e;
+      best_count = count;
+    }
+  }
+  w.u8(best);
+  if (best == kDense) {
+    w.array(ch.data(), n);
+    return;
+  }
+  std::vector<int32_t> index;
+  std::vector<T> value;
+  index.reserve(best_count);
+  value.reserve(best_count);
+  for (std::size_t i = 0; i < n; ++i)
+    if (bits[i] != base_bits(best, P, i)) {
+      index.push_back(static_cast<int32_t>(i));
+      value.push_back(ch[i]);
+    }
+  w.u32(static_cast<uint32_t>(index.size()));
+  w.array(index.data(), index.size());
+  w.array(value.data(), value.size());
+}
 
 /// Reads little-endian fields at absolute offsets of a buffer whose bounds
 /// the caller has checked (the scan below checks every section first).
@@ -94,7 +147,7 @@ public:
         std::memcpy(static_cast<void *>(dst), d_.data() + at, count * sizeof(T));
     } else {
       for (std::size_t i = 0; i < count; ++i, at += sizeof(T)) {
-        if constexpr (std::is_same_v<T, float> || std::is_same_v<T, int32_t>) {
+        if constexpr (sizeof(T) == 4) {
           dst[i] = std::bit_cast<T>(u32(at));
         } else {
           for (int c = 0; c < dst[i].length(); ++c)
@@ -113,8 +166,11 @@ private:
 
 struct ChannelSection {
   uint8_t type;
+  uint8_t encoding = kDense;
   std::string_view name;
-  std::size_t values; // offset of the N values
+  std::size_t values;      // offset of the N values, or of the K sparse values
+  std::size_t indices = 0; // offset of the K sparse indices
+  std::size_t count = 0;   // K
 };
 
 struct OperatorSection {
@@ -210,7 +266,25 @@ public:
              ")");
       ch.name = d_.substr(take(1, len, ("the name of " + which).c_str()), len);
       const std::string named = "channel '" + std::string(ch.name) + "'";
-      ch.values = take(L.n, 4, ("the values of " + named).c_str());
+      if (version >= 3) {
+        const std::size_t enc_at = take(1, 1, ("the encoding of " + named).c_str());
+        ch.encoding = b_.u8(enc_at);
+        if (ch.encoding > kLastEncoding || (ch.type == kIntChannel && ch.encoding > kSparseZero))
+          fail(named + " has unknown encoding " + std::to_string(ch.encoding) + " at byte " +
+               std::to_string(enc_at) + " for its type (0 dense, 1 sparse" +
+               (ch.type == kFloatChannel ? ", 2-4 sparse against x, y, z)" : ")"));
+      }
+      if (ch.encoding == kDense) {
+        ch.values = take(L.n, 4, ("the values of " + named).c_str());
+      } else {
+        const std::size_t count_at = take(1, 4, ("the sparse count of " + named).c_str());
+        ch.count = b_.u32(count_at);
+        if (ch.count > L.n)
+          fail(named + " lists " + std::to_string(ch.count) + " sparse values at byte " +
+               std::to_string(count_at) + ", more than the " + std::to_string(L.n) + " points");
+        ch.indices = take(ch.count, 4, ("the sparse indices of " + named).c_str(), "entry");
+        ch.values = take(ch.count, 4, ("the sparse values of " + named).c_str(), "entry");
+      }
       L.channels.push_back(ch);
     }
     if (version >= 2)
@@ -326,13 +400,13 @@ std::string serialize_binary(const Surface &s) {
     w.u8(kFloatChannel);
     w.u32(static_cast<uint32_t>(name.size()));
     w.bytes(name);
-    w.array(ch.data(), ch.size());
+    write_channel(w, ch, s.positions().data(), true);
   }
   for (const auto &[name, ch] : s.int_channels()) {
     w.u8(kIntChannel);
     w.u32(static_cast<uint32_t>(name.size()));
     w.bytes(name);
-    w.array(ch.data(), ch.size());
+    write_channel(w, ch, s.positions().data(), false);
   }
   w.u32(static_cast<uint32_t>(s.active_operators().size()));
   for (const auto &op : s.active_operators()) {
@@ -416,10 +490,26 @@ Surface deserialize_binary(std::string_view bytes, std::string_view source) {
       sc.fail("a channel name is not UTF-8 text");
     if (s.float_channels().count(name) || s.int_channels().count(name))
       sc.fail("duplicate channel name '" + name + "'");
-    if (ch.type == kFloatChannel) {
-      b.array(ch.values, s.float_channel(name).data(), un);
-    } else {
-      b.array(ch.values, s.int_channel(name).data(), un);
+    uint32_t *dst = ch.type == kFloatChannel
+                        ? reinterpret_cast<uint32_t *>(s.float_channel(name).data())
+                        : reinterpret_cast<uint32_t *>(s.int_channel(name).data());
+    if (ch.encoding == kDense) {
+      b.array(ch.values, dst, un);
+      continue;
+    }
+    if (ch.encoding != kSparseZero)
+      for (std::size_t i = 0; i < un; ++i)
+        dst[i] = base_bits(ch.encoding, s.positions().data(), i);
+    int64_t last = -1;
+    for (std::size_t k = 0; k < ch.count; ++k) {
+      const uint32_t i = b.u32(ch.indices + 4 * k);
+      if (i >= un || static_cast<int64_t>(i) <= last)
+        sc.fail("channel '" + name + "' sparse entry " + std::to_string(k) + " names point " +
+                std::to_string(i) + " (byte " + std::to_string(ch.indices + 4 * k) +
+                "); entries must name points 0 .. " + std::to_string(un - 1) +
+                " in increasing order");
+      last = i;
+      dst[i] = b.u32(ch.values + 4 * k);
     }
   }
   for (std::size_t k = 0; k < L.operators.size(); ++k) {

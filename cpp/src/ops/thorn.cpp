@@ -61,17 +61,18 @@ public:
     s.remove_channel(name());
   }
 
+  // Non-members' origins are set again before they are used (prepare), so
+  // this changes no step; it lets the file formats store the origins sparsely
+  // (binary_format.hpp), as they differ from the positions only on the thorn.
+  void after_step(Surface &s) override { origins_at_positions(s); }
+
 protected:
   void prepare(Surface &s, float) override {
     // Non-members keep their origin where they are, so a point spawned
     // between a member and a non-member starts near its own position.
-    const auto &m = s.int_channel(name());
-    for (int k = 0; k < 3; ++k) {
+    origins_at_positions(s);
+    for (int k = 0; k < 3; ++k)
       origin_[k] = &s.float_channel(name() + kOrigin[k]);
-      for (int32_t i = 0; i < s.num_points(); ++i)
-        if (!m[i])
-          (*origin_[k])[i] = s.positions()[i][k];
-    }
   }
   glm::vec3 contribution(const Surface &s, int32_t i, const glm::vec3 &base) const override {
     const glm::vec3 o((*origin_[0])[i], (*origin_[1])[i], (*origin_[2])[i]);
@@ -80,6 +81,16 @@ protected:
   }
 
 private:
+  void origins_at_positions(Surface &s) const {
+    const auto &m = s.int_channel(name());
+    for (int k = 0; k < 3; ++k) {
+      auto &o = s.float_channel(name() + kOrigin[k]);
+      for (int32_t i = 0; i < s.num_points(); ++i)
+        if (!m[i])
+          o[i] = s.positions()[i][k];
+    }
+  }
+
   glm::vec3 trend_;
   float radius_, strength_;
   bool stop_;

@@ -120,7 +120,10 @@ StepStats StepWorkspace::advance(Surface &s, const StepLimits &limits) {
   for (const auto &op : s.active_operators())
     ops.push_back(op->clone());
   try {
-    return advance_unguarded(s, limits, moving);
+    const StepStats st = advance_unguarded(s, limits, moving);
+    for (const auto &op : s.active_operators())
+      op->after_step(s);
+    return st;
   } catch (...) {
     if (!moving) {
       s.velocities() = velocities;

@@ -2,9 +2,9 @@
 // The binary surface file (.vgs): the exact state of a growing surface,
 // little-endian, floats bit-exact, protected by a checksum.
 //
-// Layout, version 2 (offsets in bytes; all integers little-endian):
+// Layout, version 3 (offsets in bytes; all integers little-endian):
 //     0  char[8]  magic "VELOGROW"
-//     8  u32      format version (2; 1 is read too)
+//     8  u32      format version (3; 1 and 2 are read too)
 //    12  u32      endianness marker 0x01020304 (bytes 04 03 02 01)
 //    16  f32 x 6  Params r_min, r_max, dt, cell_size, substep_fraction, relax
 //    40  u8       Params face_normals (0 or 1)
@@ -21,7 +21,16 @@
 //        i32[..]  rings: the first valence entries of each point, in order
 //        u32      channel count C, then per channel:
 //                   u8 type (0 float32, 1 int32), u32 name length L
-//                   (1 .. 4096), L bytes of name, N x 4 bytes of values
+//                   (1 .. 4096), L bytes of name, then (version 3 on) u8
+//                   encoding and the values:
+//                     0 dense: N x 4 bytes;
+//                     1 sparse: u32 K (<= N), i32[K] point indices in
+//                       increasing order, K x 4 bytes of their values;
+//                       every other point holds 0;
+//                     2, 3, 4 sparse against x, y, z (float channels
+//                       only): as 1, but every other point holds its
+//                       position's x, y or z coordinate, bit for bit.
+//                   Versions 1 and 2 have no encoding byte: values are dense.
 //        u32      active operator count A (version 2 on), then per operator,
 //                 in run order (ops/active.hpp, make_active_operator):
 //                   u32 kind length (1 .. 64), kind bytes ("thorn", ...),
@@ -41,7 +50,7 @@ namespace velogrow {
 
 inline constexpr std::string_view kBinaryMagic = "VELOGROW";
 /// The version written; every version from 1 up to it is read.
-inline constexpr uint32_t kBinaryFormatVersion = 2;
+inline constexpr uint32_t kBinaryFormatVersion = 3;
 
 /// Encodes s. Throws InvalidInput if s's state is not sound (see
 /// find_state_defect), so every file written can be read back.

@@ -55,6 +55,10 @@ public:
   /// Removes the operator's contribution and channels (when it ends or is
   /// detached).
   virtual void finish(Surface &s);
+  /// Called after each step that completed, to tidy the per-point state
+  /// (so a saved surface stores it compactly); must not change what later
+  /// steps do.
+  virtual void after_step(Surface &) {}
 
 protected:
   explicit ActiveOperator(double duration) : duration_(duration) {}
