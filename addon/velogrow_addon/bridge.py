@@ -40,6 +40,36 @@ def is_growth(obj):
     return obj is not None and obj.type == 'MESH' and obj.velogrow.is_growth
 
 
+def linked(obj):
+    """Whether obj, or its mesh, comes from another file (linked or overridden)."""
+    override = getattr(obj, "override_library", None)
+    return (obj.library is not None or getattr(obj.data, "library", None) is not None
+            or (override is not None and override.reference is not None))
+
+
+def require_local(obj):
+    """Raises SessionError when obj's growth cannot be kept: Blender saves no
+    change to data linked from another file, and a library override cannot
+    override the stored growth (a custom property), so growing either looked
+    fine until the file was saved and reopened at the library's state."""
+    make_local = "make it local (Object > Relations > Make Local) to grow it"
+    if obj.library is not None:
+        raise SessionError(f"'{obj.name}' is linked from {obj.library.filepath}, and Blender "
+                           f"does not save changes to linked data; {make_local}")
+    override = getattr(obj, "override_library", None)
+    if override is not None and override.reference is not None:
+        lib = override.reference.library
+        where = f" of {lib.filepath}" if lib is not None else ""
+        raise SessionError(f"'{obj.name}' is a library override{where}; its growth cannot "
+                           f"be overridden, so changes would be lost at save: {make_local}")
+    lib = getattr(obj.data, "library", None)
+    if lib is not None:
+        raise SessionError(f"the mesh of '{obj.name}' is linked from {lib.filepath}, and "
+                           "Blender does not save changes to linked data; make it local "
+                           "(Object > Relations > Make Local > Selected Objects and Data) "
+                           "to grow it")
+
+
 def session_for(obj):
     """The live session of a growth object, restored from its stored state."""
     if not is_growth(obj):
@@ -47,8 +77,10 @@ def session_for(obj):
     props = obj.velogrow
     sess = _sessions.get(props.uid)
     if sess is not None and getattr(sess, "owner", None) not in (None, obj.name):
-        # A duplicate (Shift-D) carries the same uid: give it its own session.
-        if bpy.data.objects.get(sess.owner) is not None:
+        # A duplicate (Shift-D) carries the same uid: give it its own session. The owner
+        # may have been renamed and its old name given to another object: that is no copy.
+        other = bpy.data.objects.get(sess.owner)
+        if other is not None and is_growth(other) and other.velogrow.uid == props.uid:
             props.uid = uuid.uuid4().hex
             sess = None
     if sess is None:

@@ -13,13 +13,16 @@ from .errors import message, user_errors
 from .session import RecipeProgram, SessionError
 
 
-def active_growth(context, op=None, prepare=True):
+def active_growth(context, op=None, prepare=True, read_only=False):
     """The active growth object, ready to be stepped and streamed into
     (``prepare``: in Object Mode, its mesh its own; ``op`` reports what
-    changed); raises SessionError."""
+    changed); raises SessionError. ``read_only``: the operator only reads the
+    growth (Bake), so a linked one will do."""
     obj = context.active_object
     if not bridge.is_growth(obj):
         raise SessionError("select a growth object (create one under Grow > Create)")
+    if read_only and bridge.linked(obj):
+        return obj  # linked data is in Object Mode and stays as it is
     if prepare:
         prepare_growth(context, obj, op)
     return obj
@@ -29,7 +32,10 @@ def prepare_growth(context, obj, op=None):
     """Before an operator touches the session: the object leaves Edit Mode (or
     a paint mode), whose mesh cannot be rebuilt, keeping its selection for
     Limit: Selection; a mesh shared with another object (a linked duplicate,
-    Alt-D) is made the object's own, or each would overwrite the other's."""
+    Alt-D) is made the object's own, or each would overwrite the other's. A
+    growth linked from another file, or overridden, is refused (its changes
+    would be lost at save)."""
+    bridge.require_local(obj)
     if obj.mode != 'OBJECT':
         if obj.mode == 'EDIT':
             obj.update_from_editmode()  # the edit-mode selection, for Limit: Selection
@@ -525,7 +531,7 @@ class VELOGROW_OT_bake(_Guarded, bpy.types.Operator):
     name: StringProperty(name="Name", default="")
 
     def run(self, context):
-        obj = active_growth(context, self)
+        obj = active_growth(context, self, read_only=True)
         sess = bridge.session_for(obj)
         sess.wait()
         s = sess.surface

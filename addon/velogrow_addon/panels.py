@@ -95,8 +95,13 @@ class VELOGROW_PT_run(_GrowPanel, bpy.types.Panel):
         obj = _growth(context)
         props = obj.velogrow
         layout = self.layout
+        if bridge.linked(obj):
+            col = layout.column(align=True)
+            col.label(text="Linked from another file: Bake only", icon='LIBRARY_DATA_DIRECT')
+            col.label(text="Object > Relations > Make Local to grow it")
         row = layout.row(align=True)
         row.scale_y = 1.4
+        row.enabled = not bridge.linked(obj)
         if props.running:
             row.operator("velogrow.grow", text="Pause", icon='PAUSE')
         else:

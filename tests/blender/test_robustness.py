@@ -668,3 +668,59 @@ def test_stop_undoes_a_long_step_under_way(clean_scene, addon):
     assert sess.program.advance(1, None, stop, addon.native.vg.MAX_POINTS) == 0
     assert stop.calls == 3
     assert sess.surface.to_bytes() == before
+
+
+# --- growths from other files, renames, Join and Separate ---------------------------------
+
+
+@pytest.mark.parametrize("how", ["link", "override"])
+def test_a_growth_from_another_file_is_refused_but_bakes(clean_scene, addon, tmp_path, how):
+    # Growing a linked or overridden growth looked fine until the file was saved and reopened:
+    # Blender keeps no change to linked data, and the stored growth cannot be overridden, so
+    # it was back at the library's state, with no word said.
+    obj, sess = growth(addon, "SPHERE", size=2.0, spacing=0.2)
+    bpy.ops.velogrow.inflate(speed=1.0)
+    assert bpy.ops.velogrow.step(count=2) == {'FINISHED'}
+    path = str(tmp_path / "props.blend")
+    bpy.data.libraries.write(path, {obj})
+    name, state = obj.name, addon.bridge.stored_state(obj)
+    bpy.data.objects.remove(obj)
+    addon.bridge.close_all()
+    with bpy.data.libraries.load(path, link=True) as (src, dst):
+        dst.objects = [name]
+    linked = dst.objects[0]
+    bpy.context.scene.collection.objects.link(linked)
+    target = linked if how == "link" else linked.override_create(remap_local_usages=True)
+    bpy.context.view_layer.objects.active = target
+    words = "is linked from" if how == "link" else "is a library override"
+    for op, kw in ((bpy.ops.velogrow.step, {"count": 1}),
+                   (bpy.ops.velogrow.thorn, {"location": (0.0, 0.0, 1.0)}),
+                   (bpy.ops.velogrow.grow, {}),
+                   (bpy.ops.velogrow.bake_sequence, {"every": 1, "count": 2})):
+        with pytest.raises(RuntimeError, match=rf"{words}.*Make Local"):
+            op(**kw)
+    assert addon.bridge.stored_state(target) == state
+    assert bpy.ops.velogrow.bake(name="from library") == {'FINISHED'}
+    assert len(bpy.data.objects["from library"].data.polygons) > 100
+
+
+def test_a_growing_object_renamed_and_its_name_given_to_another_keeps_its_session(
+        clean_scene, addon):
+    # The other object taking the old name made the growing one look like a copy: it got a new
+    # session from the state stored when the run began, and the run's growth was lost.
+    obj, sess = growth(addon, "SPHERE", size=2.0, spacing=0.2)
+    bpy.ops.velogrow.inflate(speed=1.0)
+    tick = addon.tick
+    tick.begin_run(obj)
+    tick.tick(obj, wait=True)
+    grown = sess.surface.steps_done
+    assert grown > 0 and addon.bridge.session_for(obj) is sess
+    uid, old = obj.velogrow.uid, obj.name
+    other = bpy.data.objects.new("other", bpy.data.meshes.new("other"))
+    bpy.context.scene.collection.objects.link(other)
+    obj.name = f"{old} old"
+    other.name = old
+    assert other.name == old
+    assert addon.bridge.session_for(obj) is sess
+    assert obj.velogrow.uid == uid and sess.surface.steps_done == grown
+    tick.end_run(obj)
