@@ -557,6 +557,14 @@ class VELOGROW_OT_bake(_Guarded, bpy.types.Operator):
         return {'FINISHED'}
 
 
+def _key_hidden(obj, frame, hidden, shown=(False, False)):
+    """Keys obj's viewport and render visibility at frame: hidden, or (None)
+    the flags ``shown``."""
+    obj.hide_viewport, obj.hide_render = (hidden, hidden) if hidden is not None else shown
+    obj.keyframe_insert("hide_viewport", frame=frame)
+    obj.keyframe_insert("hide_render", frame=frame)
+
+
 class VELOGROW_OT_bake_sequence(_Guarded, bpy.types.Operator):
     """Grow and bake a mesh every k steps, one object per frame (a growth animation)"""
     bl_idname = "velogrow.bake_sequence"
@@ -565,6 +573,10 @@ class VELOGROW_OT_bake_sequence(_Guarded, bpy.types.Operator):
 
     every: IntProperty(name="Every k Steps", default=-1, min=-1)
     count: IntProperty(name="Frames", default=-1, min=-1)
+    hide_growth: BoolProperty(
+        name="Hide Growth Object", default=True,
+        description="Key the growth object hidden in viewports and renders on the sequence's "
+        "frames (it shows the last frame's growth), so each frame shows its own mesh alone")
 
     def run(self, context):
         obj = active_growth(context, self)
@@ -593,14 +605,11 @@ class VELOGROW_OT_bake_sequence(_Guarded, bpy.types.Operator):
                 o = bpy.data.objects.new(me.name, me)
                 coll.objects.link(o)
                 o.matrix_world = obj.matrix_world.copy()
-                # Visible on its own frame only.
+                # Visible on its own frame only (the first mesh showed on every frame before
+                # the sequence).
                 for f, hidden in ((frame0 + k - 1, True), (frame0 + k, False),
                                   (frame0 + k + 1, True)):
-                    if f < frame0 and k == 0:
-                        continue
-                    o.hide_viewport = o.hide_render = hidden
-                    o.keyframe_insert("hide_viewport", frame=f)
-                    o.keyframe_insert("hide_render", frame=f)
+                    _key_hidden(o, f, hidden)
                 wm.progress_update(k + 1)
                 made += 1
         except BaseException:
@@ -609,6 +618,12 @@ class VELOGROW_OT_bake_sequence(_Guarded, bpy.types.Operator):
             raise
         finally:
             wm.progress_end()
+        if self.hide_growth and made:
+            # It stood in front of every frame's mesh, showing the last frame's growth.
+            shown = (obj.hide_viewport, obj.hide_render)
+            for f, hidden in ((frame0 - 1, None), (frame0, True), (frame0 + made - 1, True),
+                              (frame0 + made, None)):
+                _key_hidden(obj, f, hidden, shown)
         # The keys show one mesh per frame, but each object's own flags are those of its last
         # key (hidden): nothing showed at the current frame until the frame changed.
         context.scene.frame_set(frame0)
@@ -616,6 +631,8 @@ class VELOGROW_OT_bake_sequence(_Guarded, bpy.types.Operator):
         bridge.save_state(obj, sess)
         context.scene.frame_end = max(context.scene.frame_end, frame0 + made - 1)
         text = f"{made} meshes in '{coll.name}', frames {frame0}-{frame0 + made - 1}"
+        if self.hide_growth and made:
+            text += f"; '{obj.name}' is hidden on those frames"
         if budget:
             text = f"stopped after {made} of {count} frames: {budget}; {text}"
         self.report({'INFO'}, text)

@@ -424,7 +424,22 @@ def test_bake_sequence_keys_one_mesh_per_frame(clean_scene, addon):
         scene.frame_set(f0 + k)
         visible = [o for o in objs if not o.hide_render]
         assert visible == [objs[k]]
+        # The growth object (at the last frame's growth) stood in front of every frame's mesh.
+        assert obj.hide_render and obj.hide_viewport
+    for f in (f0 - 3, f0 - 1, f0 + 4, f0 + 9):
+        scene.frame_set(f)
+        # Before and after the sequence: the growth object alone (the first mesh showed on
+        # every frame before it).
+        assert [o for o in objs if not o.hide_render] == []
+        assert not obj.hide_render and not obj.hide_viewport
     scene.frame_set(f0)
+
+
+def test_bake_sequence_can_leave_the_growth_object_unkeyed(clean_scene, addon):
+    obj, sess = growth(addon, "SPHERE", size=2.0, spacing=0.2)
+    bpy.ops.velogrow.inflate(speed=2.0)
+    assert bpy.ops.velogrow.bake_sequence(every=1, count=2, hide_growth=False) == {'FINISHED'}
+    assert obj.animation_data is None and not obj.hide_render
 
 
 # --- state in the .blend ----------------------------------------------------------------
