@@ -216,6 +216,7 @@ class _ModalRun:
         self.wm, self.timer, self.workspace = wm, timer, workspace
         self.kind = kind
         self.seen = time.perf_counter()
+        self.stop_text = ""  # set when another run's Esc stops this one too
 
     def end(self):
         """Removes the timer and the status text (the modal may be gone)."""
@@ -246,6 +247,15 @@ def live_run(uid):
         run.end()
         run = None
     return run
+
+
+def stop_other_runs(me, text, kinds=("GROW", "STEP")):
+    """Esc (or right-click) reaches the modal handler added last only, which
+    takes it: the other runs stop at their next event, so one press stops every
+    run, as the status bar's "Esc: stop" says."""
+    for run in _modal_runs.values():
+        if run is not me and run.kind in kinds:
+            run.stop_text = text
 
 
 def end_all_runs():
@@ -362,7 +372,11 @@ class VELOGROW_OT_grow(_Guarded, bpy.types.Operator):
         if obj is None:
             return self._finish(context, None)
         if event.type in {'ESC', 'RIGHTMOUSE'} and event.value == 'PRESS':
+            stop_other_runs(self._run, "stopped",
+                            ("GROW", "STEP") if event.type == 'ESC' else ("GROW",))
             return self._finish(context, obj, "stopped")
+        if self._run.stop_text:
+            return self._finish(context, obj, self._run.stop_text)
         if not obj.velogrow.running:
             return self._finish(context, obj, "paused")
         if obj.mode != 'OBJECT':
@@ -465,6 +479,9 @@ class VELOGROW_OT_step(_Guarded, bpy.types.Operator):
             return self._end(context, None)
         self._obj_name = obj.name
         if event.type == 'ESC' and event.value == 'PRESS':
+            stop_other_runs(self._run, "stopped")
+            return self._end(context, obj, "Esc pressed")
+        if self._run.stop_text:
             return self._end(context, obj, "Esc pressed")
         if obj.mode != 'OBJECT':
             return self._end(context, obj, f"'{obj.name}' entered "

@@ -48,7 +48,7 @@ def stored_steps(obj):
 bpy.ops.velogrow.new_growth(seed='SPHERE', size=2.0, spacing=0.1)
 obj = bpy.context.active_object
 bpy.ops.velogrow.inflate(speed=1.0)
-if scenario != "step":  # the Step starts from a timer, once the window is up
+if scenario not in ("step", "esc_all"):  # those start from a timer, once the window is up
     result["invoke"] = grow()
 uid = obj.velogrow.uid
 ops_mod = sys.modules[MODULE + ".operators_growth"]
@@ -222,6 +222,40 @@ elif scenario == "step":
     @then(1.0)
     def still():
         result["live_steps_later"] = live_steps()
+
+elif scenario == "esc_all":
+    # Needs --enable-event-simulate. Esc reached the modal added last only: with three runs
+    # it took three presses.
+    second = []
+
+    @then(0.5)
+    def start_both():
+        result["invoke"] = grow()
+        bpy.ops.velogrow.new_growth(seed='SPHERE', size=2.0, spacing=0.1)
+        bpy.ops.velogrow.inflate(speed=1.0)
+        second.append(bpy.context.active_object.name)
+        result["invoke_second"] = grow()
+        bpy.ops.velogrow.new_growth(seed='SPHERE', size=2.0, spacing=0.1)
+        bpy.ops.velogrow.inflate(speed=1.0)
+        second.append(bpy.context.active_object.name)
+        with override():
+            result["step_third"] = sorted(bpy.ops.velogrow.step('INVOKE_DEFAULT', count=100000))
+
+    @then(1.5)
+    def esc():
+        result["runs_before"] = sorted(r.kind for r in ops_mod._modal_runs.values())
+        win = bpy.context.window_manager.windows[0]
+        win.event_simulate(type='MOUSEMOVE', value='NOTHING', x=400, y=400)
+        win.event_simulate(type='ESC', value='PRESS')
+        win.event_simulate(type='ESC', value='RELEASE')
+
+    @then(1.0)
+    def check():
+        result["runs"] = len(ops_mod._modal_runs)
+        objs = [obj] + [bpy.data.objects[name] for name in second]
+        result["running"] = [o.velogrow.running for o in objs]
+        result["statuses"] = [o.velogrow.status for o in objs]
+        result["stored_steps"] = [stored_steps(o) for o in objs]
 
 else:
     result["error"] = f"unknown scenario {scenario!r}"

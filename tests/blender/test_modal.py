@@ -95,3 +95,14 @@ def test_a_long_step_runs_in_the_background_and_esc_stops_it(tmp_path):
     assert 0 < r["live_steps"] < 100000
     assert r["stored_steps"] == r["live_steps"] == r["live_steps_later"], r
     assert r["streamed"]
+
+
+@pytest.mark.window
+def test_one_esc_stops_every_run(tmp_path):
+    r = scenario(tmp_path, "esc_all", "--enable-event-simulate")
+    assert r["invoke_second"] == ["RUNNING_MODAL"] and r["step_third"] == ["RUNNING_MODAL"]
+    assert r["runs_before"] == ["GROW", "GROW", "STEP"], r
+    assert r["runs"] == 0, r
+    assert r["running"] == [False, False, False]
+    assert r["statuses"][:2] == ["stopped", "stopped"], r
+    assert min(r["stored_steps"]) > 0  # each run's growth is stored
