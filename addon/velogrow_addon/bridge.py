@@ -130,6 +130,10 @@ def separate_duplicates():
         for o in objs:
             if o is keep:
                 continue
+            if sess is not None and (o.get(STATE_KEY), o.get(PROGRAM_KEY)) == stored and \
+                    _separated(o, keep, sess):
+                release_part(o, keep)
+                continue
             o.velogrow.uid = uuid.uuid4().hex
             o.velogrow.running = False  # a run goes on with the original only
             moved.append(o)
@@ -150,6 +154,53 @@ def separate_duplicates():
             mod.node_group = mod.node_group.copy()
             update_display(o)
     return moved
+
+
+def _separated(obj, source, sess):
+    """Whether obj is a part split off source (Separate, P), not a copy: each
+    holds only some of the points source last showed."""
+    shown = getattr(sess, "last_points", None)
+    return (shown is not None and obj.data is not source.data
+            and _vertex_count(obj) < shown and _vertex_count(source) < shown)
+
+
+def _vertex_count(obj):
+    if obj.mode == 'EDIT':  # Separate runs in Edit Mode: the mesh updates on leaving it
+        import bmesh
+        return len(bmesh.from_edit_mesh(obj.data).verts)
+    return len(obj.data.vertices)
+
+
+def release_part(obj, source):
+    """Makes a part separated from a growth object (Separate, P) a plain mesh.
+    It carried the whole growth, so its first step replaced the part with a
+    copy of all of it."""
+    obj.velogrow.is_growth = False
+    obj.velogrow.uid = ""
+    obj.velogrow.running = False
+    for key in (STATE_KEY, PROGRAM_KEY):
+        if key in obj:
+            del obj[key]
+    mod = obj.modifiers.get(GROUP_PREFIX)
+    if mod is not None and mod.node_group is not None:
+        mod.node_group = mod.node_group.copy()  # its radius is no longer the growth's
+    print(f"velogrow: '{obj.name}', separated from the growth '{source.name}', is a plain mesh; "
+          "a growth cannot be split (bake it, then separate the baked mesh)")
+
+
+def mesh_change(obj, sess):
+    """A warning when obj's mesh no longer has a vertex per point of its growth
+    (a Join, a Separate, vertices added or deleted in Edit Mode): the next
+    stream replaces it; "" when it has."""
+    expected = getattr(sess, "last_points", None)
+    if expected is None:
+        expected = sess.surface.num_points
+    have = len(obj.data.vertices)
+    if have == expected:
+        return ""
+    return (f"'{obj.name}' has {have:,} vertices but its growth {expected:,} points: its mesh "
+            "was changed (Join, Separate, Edit Mode) and the growth replaces it now; Ctrl-Z "
+            "brings the change back. Bake the growth (Bake Mesh) to join or split it")
 
 
 def make_mesh_single_user(obj):

@@ -49,6 +49,10 @@ def prepare_growth(context, obj, op=None):
         if obj.mode != 'OBJECT':
             raise SessionError(f"'{obj.name}' could not leave {obj.mode.title()} Mode; "
                                "switch it to Object Mode (Tab) and try again")
+    if op is not None:
+        warning = bridge.mesh_change(obj, bridge.session_for(obj))
+        if warning:
+            op.report({'WARNING'}, warning)
     others = bridge.make_mesh_single_user(obj)
     if others and op is not None:
         op.report({'INFO'}, f"'{obj.name}' shared its mesh with {', '.join(others)} (a linked "

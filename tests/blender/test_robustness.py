@@ -724,3 +724,52 @@ def test_a_growing_object_renamed_and_its_name_given_to_another_keeps_its_sessio
     assert addon.bridge.session_for(obj) is sess
     assert obj.velogrow.uid == uid and sess.surface.steps_done == grown
     tick.end_run(obj)
+
+
+def test_a_joined_mesh_is_reported_before_the_growth_replaces_it(clean_scene, addon):
+    obj, sess = growth(addon, "SPHERE", size=2.0, spacing=0.2)
+    n = sess.surface.num_points
+    bpy.ops.mesh.primitive_cube_add(location=(5.0, 0.0, 0.0))
+    cube = bpy.context.active_object.name
+    obj.select_set(True)
+    bpy.context.view_layer.objects.active = obj
+    assert bpy.ops.object.join() == {'FINISHED'}
+    assert cube not in bpy.data.objects and len(obj.data.vertices) == n + 8
+    warnings = []
+    op = type("Op", (), {"report": lambda self, kind, text: warnings.append((kind, text))})()
+    addon.operators_growth.prepare_growth(bpy.context, obj, op)
+    assert warnings and warnings[0][0] == {'WARNING'}
+    assert f"has {n + 8:,} vertices but its growth {n:,} points" in warnings[0][1]
+    assert "Ctrl-Z" in warnings[0][1]
+    assert len(obj.data.vertices) == n + 8  # nothing replaced yet: undo can still take it
+    addon.bridge.stream(obj, sess)
+    assert len(obj.data.vertices) == n
+    warnings.clear()
+    addon.operators_growth.prepare_growth(bpy.context, obj, op)
+    assert warnings == []
+
+
+def test_a_part_separated_from_a_growth_is_a_plain_mesh(clean_scene, addon):
+    # It carried the whole growth: its first step replaced the part with a copy of all of it.
+    obj, sess = growth(addon, "SPHERE", size=2.0, spacing=0.2)
+    addon.bridge.stream(obj, sess)
+    n = len(obj.data.vertices)
+    bpy.ops.object.mode_set(mode='EDIT')
+    bpy.ops.mesh.select_all(action='DESELECT')
+    bpy.ops.object.mode_set(mode='OBJECT')
+    z = np.empty(n * 3, dtype=np.float32)
+    obj.data.vertices.foreach_get("co", z)
+    top = z.reshape(-1, 3)[:, 2] > 0.5 * z.reshape(-1, 3)[:, 2].max()
+    obj.data.vertices.foreach_set("select", top)
+    bpy.ops.object.mode_set(mode='EDIT')
+    assert bpy.ops.mesh.separate(type='SELECTED') == {'FINISHED'}
+    bpy.ops.object.mode_set(mode='OBJECT')
+    bpy.context.view_layer.update()
+    part = next(o for o in bpy.data.objects if o is not obj)
+    assert len(part.data.vertices) == int(top.sum())
+    assert not addon.bridge.is_growth(part)
+    assert addon.bridge.STATE_KEY not in part and part.velogrow.uid == ""
+    assert addon.bridge.session_for(obj) is sess
+    assert bpy.ops.velogrow.step(count=1) == {'FINISHED'}
+    assert len(part.data.vertices) == int(top.sum())  # still the part
+    assert len(obj.data.vertices) == sess.surface.num_points  # the growth is whole again
