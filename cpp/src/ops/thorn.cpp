@@ -82,13 +82,15 @@ protected:
 
 private:
   void origins_at_positions(Surface &s) const {
-    const auto &m = s.int_channel(name());
-    for (int k = 0; k < 3; ++k) {
-      auto &o = s.float_channel(name() + kOrigin[k]);
-      for (int32_t i = 0; i < s.num_points(); ++i)
-        if (!m[i])
-          o[i] = s.positions()[i][k];
-    }
+    const int32_t *m = s.int_channel(name()).data();
+    float *o[3];
+    for (int k = 0; k < 3; ++k)
+      o[k] = s.float_channel(name() + kOrigin[k]).data();
+    const glm::vec3 *P = s.positions().data();
+    for (int32_t i = 0; i < s.num_points(); ++i)
+      if (!m[i])
+        for (int k = 0; k < 3; ++k)
+          o[k][i] = P[i][k];
   }
 
   glm::vec3 trend_;
