@@ -2,6 +2,7 @@
 
 import os
 import pathlib
+import pickle
 
 import numpy as np
 import pytest
@@ -592,3 +593,34 @@ def test_live_thorns_add_only_their_points_to_the_state():
     loaded = vg.Surface.from_bytes(s.to_bytes())
     for name in s.channels:
         assert np.array_equal(bits(loaded.channel(name)), bits(s.channel(name))), name
+
+
+@pytest.mark.parametrize("protocol", range(pickle.HIGHEST_PROTOCOL + 1))
+def test_native_objects_pickle_whole_at_every_protocol(protocol):
+    # Protocols 0 and 1 aborted the interpreter for a Mesh, Params, StepStats and CheckReport;
+    # a pickle cut between the empty instance and its state loaded a Mesh that crashed on use.
+    s = vg.Surface.sphere(2.0)
+    m = s.to_mesh()
+    for obj in (m, s.params, s.params.copy()):
+        data = pickle.dumps(obj, protocol)
+        back = pickle.loads(data)
+        if isinstance(obj, vg.Mesh):
+            np.testing.assert_array_equal(back.vertices, m.vertices)
+            assert back.stats == m.stats
+        else:
+            assert isinstance(back, vg.Params) and back == s.params.copy()
+        for cut in range(len(data)):
+            try:
+                part = pickle.loads(data[:cut] + pickle.STOP)
+            except Exception:
+                continue
+            if isinstance(part, vg.Mesh):  # only ever whole
+                np.testing.assert_array_equal(part.vertices, m.vertices)
+    for obj, hint in ((s.step(1), "as_dict"), (s.check(), "Surface")):
+        with pytest.raises(TypeError, match=rf"cannot pickle velogrow\.\w+; .*{hint}"):
+            pickle.dumps(obj, protocol)
+    loader, (cls, state) = m.__reduce__()
+    with pytest.raises(TypeError, match="as a velogrow Mesh or Params"):
+        loader(vg.Surface, state)  # a pickle naming another class
+    with pytest.raises(vg.InvalidInputError, match="not a pickled velogrow.Mesh"):
+        loader(cls, (99,) + tuple(state[1:]))
