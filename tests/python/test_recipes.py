@@ -587,3 +587,14 @@ def test_pyramid_has_flat_terraces_stepping_up():
     p = s.positions
     top = p[z > levels * step - 0.1, :2]
     assert np.abs(top).max() < 0.3 * extent(s)[0]
+
+
+@pytest.mark.parametrize("kw", [{"lift": 0.3}, {"stage1": 2.0}, {"lift": 0.3, "stage1": 2.0}])
+def test_elaborated_mushroom_builds_with_a_short_stem(kw):
+    # A short stem had no point in a thorn's height band: an empty argmin for much of the
+    # range. Such a thorn is left out; the others grow out of the stem, none off the bottom.
+    s = vg.recipes.build("elaborated_mushroom", seed=0, **kw)
+    s.check()
+    plain = vg.recipes.build("elaborated_mushroom", seed=0, thorns=0, **kw)
+    assert s.num_points >= plain.num_points
+    assert s.positions[:, 2].min() > plain.positions[:, 2].min() - 1.0

@@ -275,7 +275,8 @@ def mushroom_cloud(g, lift, stage1, cap, egg, stage2, skirt, swell, height, stag
         cap=Param(1.2, 0.3, 3.0, "cap speed of the strongest edge Gaussian"),
         regions=Param(20, 4, 80, "Voronoi regions on the cap", integer=True),
         ridges=Param(0.3, 0.0, 1.5, "outward speed of the region borders"),
-        thorns=Param(8, 0, 12, "thorns along the stem (thesis: 8)", integer=True),
+        thorns=Param(8, 0, 12, "thorns along the stem (thesis: 8; fewer where the stem is too "
+                     "short to hold their ring)", integer=True),
         base=Param(0.8, 0.0, 1.5, "inflation speed of the base at its bottom"),
         stage2=Param(6.0, 2.0, 15.0, "seconds of cap growth"),
         stage3=Param(4.0, 1.0, 15.0, "seconds of detail"), **STEM)
@@ -305,6 +306,12 @@ def elaborated_mushroom(g, lift, stage1, cap, regions, ridges, thorns, base, sta
         zt = (0.2 + 0.2 * ring) * z1 + g.rng.uniform(-0.3, 0.3)
         a = phase + 2 * math.pi * (k // 2 + 0.5 * ring) / per_ring + g.rng.uniform(-0.1, 0.1)
         cand = np.flatnonzero((np.abs(p[:, 2] - zt) < 0.6) & (r < 6.6))
+        if cand.size == 0:
+            # A short stem (low lift or stage 1) has no point at this height within the stem's
+            # radius (the cap spreads over it): no thorn there (it failed with an empty argmin
+            # for much of the range; the stem's nearest points lay on the bottom, whose thorn
+            # then ran away downwards).
+            continue
         c = int(cand[np.argmin(np.abs(np.angle(np.exp(1j * (az[cand] - a)))))])
         out = np.array([math.cos(a), math.sin(a), 0.0])
         ops.thorn(s, c, radius=3.0, thinness=1.5, scale=0.8,
