@@ -139,6 +139,15 @@ loose parts are kept).)doc")
              SurfaceClaim claim(s);
              return Surface(s);
            })
+      .def(
+          "_assign",
+          [](Surface &s, const Surface &other) {
+            SurfaceClaim claim(s), claim_other(other);
+            s = other;
+          },
+          py::arg("other"),
+          "Makes this surface a copy of other (puts back a kept copy, as a failed Petri net "
+          "transition does).")
       .def("__deepcopy__",
            [](const Surface &s, py::dict) {
              SurfaceClaim claim(s);

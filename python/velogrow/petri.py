@@ -135,7 +135,7 @@ def _operator(where: str, call) -> tuple:
 
 
 def _load(spec: Spec) -> dict:
-    if isinstance(spec, str) and spec.lstrip().startswith("{"):
+    if isinstance(spec, str) and spec.lstrip().startswith(("{", "[")):
         # JSON text (it was read as a file name: "cannot read net file {"name": ...").
         try:
             d = json.loads(spec)
@@ -318,10 +318,20 @@ class PetriNet:
                 raise type(exc)(f"net '{self.name}', place '{pn}', {kind}[{k}] "
                                 f"('{fn.__name__}'): {exc}") from exc
 
-    def _enter_places(self, s, names: Iterable[str]) -> list:
+    def _enter_places(self, s, names: Iterable[str], before) -> list:
+        # A failing operator left the token in the place with its transition counted and its
+        # operators never applied, for good: the net (and the surface, when an earlier call
+        # of these places changed it) is put back as it was before the transitions fired.
         names = list(names)
-        for pn in names:
-            self._apply(s, pn, "on_enter", self._enter[pn])
+        kept = s.copy() if sum(len(self._enter[pn]) for pn in names) > 1 else None
+        try:
+            for pn in names:
+                self._apply(s, pn, "on_enter", self._enter[pn])
+        except BaseException:
+            self._net._restore(before)
+            if kept is not None:
+                s._assign(kept)
+            raise
         self._net.capture_references(s)
         return names
 
@@ -362,7 +372,8 @@ class PetriNet:
         InvalidInputError if a conditional transition measures a channel that
         neither the surface has nor any of the net's operators names."""
         self._check_measured(s)
-        return self._enter_places(s, self._net.start(s.time))
+        before = self._net._state()
+        return self._enter_places(s, self._net.start(s.time), before)
 
     def before_step(self, s) -> None:
         """Applies the ``while_marked`` operators of the marked places."""
@@ -376,7 +387,8 @@ class PetriNet:
         places entered; returns their names."""
         if not self._net.started:
             return self.start(s)
-        return self._enter_places(s, self._net.advance(s))
+        before = self._net._state()
+        return self._enter_places(s, self._net.advance(s), before)
 
     def __reduce__(self):
         # Rebuilt from its (validated) spec, then its running state put back.
@@ -400,6 +412,11 @@ def run(s, nets: Union[PetriNet, Iterable[PetriNet]], steps: int, until_finished
     net is finished. ``callback(step_index)`` runs after each step. Returns the
     steps done."""
     nets = [nets] if isinstance(nets, PetriNet) else list(nets)
+    for k, n in enumerate(nets):
+        if not isinstance(n, PetriNet):
+            raise _bad_type(f"nets[{k}] must be a PetriNet, got {type(n).__name__}")
+        if any(m is n for m in nets[:k]):
+            raise _bad(f"net '{n.name}' is given twice (it would advance twice per step)")
     if not (isinstance(steps, int) and steps >= 0):
         raise _bad(f"steps must be a non-negative integer, got {steps!r}")
     for n in nets:

@@ -243,3 +243,36 @@ def test_a_tampered_net_state_is_refused(field, value, words):
     state[field] = value
     with pytest.raises(vg.InvalidInputError, match=words):
         PetriNet(tower(3))._net._restore(tuple(state))
+
+
+def test_a_failing_on_enter_puts_the_net_and_the_surface_back():
+    # The token stayed in B with T counted and B's operators never applied, for good; an
+    # earlier call of B had already changed the surface.
+    s = vg.Surface.sphere(3.0)
+    spec = {"places": [{"name": "A", "initial": True},
+                       {"name": "B", "on_enter": [{"op": "inflate", "params": {"speed": 2.0}},
+                                                  {"op": "thorn", "params": {"center": 10 ** 5}}]}],
+            "transitions": [{"name": "T", "from": "A", "to": "B"}]}
+    net = vg.PetriNet(spec)
+    net.start(s)
+    before = s.to_bytes()
+    s.step()
+    stepped = s.to_bytes()
+    with pytest.raises(vg.InvalidInputError, match=r"place 'B', on_enter\[1\] \('thorn'\).*"
+                       r"center index 100000 is out of range"):
+        net.advance(s)
+    assert net.marked == ["A"] and net.fire_counts == {"T": 0}
+    assert s.to_bytes() == stepped != before  # the inflate of on_enter[0] is undone
+    assert not vg.ops.active(s)
+
+
+def test_run_names_what_is_not_a_net():
+    s = vg.Surface.sphere(3.0)
+    with pytest.raises(vg.FileFormatError, match="JSON text must hold an object, got list"):
+        vg.PetriNet('[{"name": "A"}]')
+    with pytest.raises(vg.InvalidTypeError, match=r"nets\[1\] must be a PetriNet, got int"):
+        vg.petri.run(s, [vg.PetriNet(tower()), 5], 1)
+    net = vg.PetriNet(tower())
+    with pytest.raises(vg.InvalidInputError, match="is given twice"):
+        vg.petri.run(s, [net, net], 1)
+    assert net.marked == []  # nothing ran
