@@ -231,3 +231,26 @@ def test_a_tampered_mesh_pickle_is_refused_with_a_reason():
         load(7, {k: v for k, v in state[7].items() if k != "method"})
     with pytest.raises(vg.InvalidInputError, match="not a pickled velogrow.Mesh of this version"):
         vg.Mesh.__new__(vg.Mesh).__setstate__((2,) + tuple(state[1:]))
+
+
+@pytest.mark.parametrize("suffix", [".obj", ".off"])
+def test_text_mesh_files_keep_every_float_exactly(tmp_path, suffix):
+    # Six significant digits moved points by up to half the spacing at a fine scale, far from
+    # the origin, and welded neighbours into zero-area faces.
+    prm = vg.Params(r_min=0.01, r_max=0.02, cell_size=0.02)
+    s = vg.Surface.sphere(0.12, prm)
+    s.positions = s.positions + np.float32([300.0, -7.0, 1e-3])
+    m = s.to_mesh()
+    path = tmp_path / ("m" + suffix)
+    m.save(path)
+    lines = path.read_text().splitlines()
+    if suffix == ".obj":
+        rows = [ln.split()[1:4] for ln in lines if ln.startswith("v ")]
+    else:
+        nv = int(lines[1].split()[0])
+        rows = [ln.split()[:3] for ln in lines[2:2 + nv]]
+    v = np.array(rows, dtype=np.float64)
+    if suffix == ".off":  # 9 significant digits: every float32 exactly
+        np.testing.assert_array_equal(v.astype(np.float32), m.vertices)
+    else:  # OpenMesh writes OBJ with 9 decimals: 5e-10 at most, 1e-7 of the finest spacing
+        assert np.abs(v - m.vertices).max() <= 5.01e-10
