@@ -90,6 +90,19 @@ def test_primitives_respect_density(primitive):
     assert primitive.check().long_edges == 0
 
 
+@pytest.mark.parametrize("make", [lambda p: vg.Surface.plane(40000.0, 1.0, p),
+                                  lambda p: vg.Surface.disc(17000.0, p),
+                                  lambda p: vg.Surface.sphere(17000.0, p)])
+def test_primitives_too_large_for_float32_at_their_spacing_are_refused_by_size(make):
+    # A 40000 x 1 plane was built, then its first step asked to move it (centred) nearer
+    # the origin. 32768 r_min across is the most float32 positions hold at r_min.
+    with pytest.raises(vg.InvalidInputError, match=r"reaches \d+ from its centre.*too coarse "
+                       r"for r_min = 0.5; make it at most 32768 across, or raise r_min"):
+        make(vg.Params())
+    wide = vg.Surface.plane(32000.0, 1.0)  # within: builds and steps
+    wide.step(1)
+
+
 def test_finer_spacing_gives_more_points():
     coarse = vg.Surface.sphere(3.0, vg.Params.for_spacing(1.0))
     fine = vg.Surface.sphere(3.0, vg.Params.for_spacing(0.5))

@@ -13,6 +13,7 @@
 #include "velogrow/core/number_text.hpp"
 #include "velogrow/sim/growth_limit.hpp"
 #include "velogrow/surface/from_mesh.hpp"
+#include "velogrow/surface/precision.hpp"
 
 namespace velogrow {
 
@@ -68,6 +69,20 @@ void check_length(const char *what, float v) {
       ", r_max = " + six_digits(p.r_max) + " (its coarsest mesh has edges of " +
       six_digits(fit_edge) + "); use r_max <= " + six_digits(fit_min * ratio) +
       " with r_min <= " + six_digits(fit_min) + ", or make it larger");
+}
+
+/// A primitive reaching `reach` from the origin (its centre) where float32
+/// positions are too coarse for r_min (surface/precision.hpp) is refused by
+/// size: it was built, then its first step asked to move it nearer the origin.
+void check_reach(const std::string &what, double reach, const Params &p) {
+  const double limit = max_coordinate_for(p.r_min);
+  if (reach <= limit)
+    return;
+  throw InvalidInput(
+      what + " reaches " + six_digits(reach) + " from its centre, where float32 positions are " +
+      six_digits(std::ldexp(1.0, std::ilogb(reach) - 23)) +
+      " apart: too coarse for r_min = " + six_digits(p.r_min) + "; make it at most " +
+      six_digits(2.0 * limit) + " across, or raise r_min and r_max together");
 }
 
 void check_point_count(const std::string &what, double points, double area, const Params &p) {
@@ -300,6 +315,7 @@ Surface make_sphere(float radius, const Params &params) {
   const double octa_edge = std::sqrt(2.0) * radius;
   if (octa_edge < params.r_min)
     throw_too_small("a sphere of radius " + six_digits(radius), octa_edge, params);
+  check_reach("a sphere of radius " + six_digits(radius), radius, params);
   const double target = 0.5 * (params.r_min + params.r_max);
   // 20 n^2 near-equilateral triangles of side `target` cover the area.
   const double n_est = std::sqrt(area / (20.0 * std::sqrt(3.0) / 4.0 * target * target));
@@ -334,6 +350,7 @@ Surface make_disc(float radius, const Params &params) {
   // The coarsest disc is a hexagon with edges of length `radius`.
   if (radius < params.r_min)
     throw_too_small("a disc of radius " + six_digits(radius), radius, params);
+  check_reach("a disc of radius " + six_digits(radius), radius, params);
   const double area = kPi * radius * radius;
   // Ring spacing h gives edges in about [h, 1.45 h].
   const double h_target = std::sqrt(params.r_min * params.r_max / 1.45);
@@ -372,6 +389,8 @@ Surface make_plane(float size_x, float size_y, const Params &params) {
   if (smaller < params.r_min)
     throw_too_small("a plane of " + six_digits(size_x) + " x " + six_digits(size_y), smaller,
                     params);
+  check_reach("a plane of " + six_digits(size_x) + " x " + six_digits(size_y),
+              0.5 * std::max(size_x, size_y), params);
   const double area = static_cast<double>(size_x) * size_y;
   const double target = 0.5 * (params.r_min + params.r_max);
   const double row_height = target * std::sqrt(3.0) / 2.0;
