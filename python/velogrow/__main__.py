@@ -24,7 +24,7 @@ import sys
 import time
 
 _MESH = {".obj", ".ply", ".off", ".stl"}
-_STATE = {".vgs", ".vgt"}
+_STATE = {".vgs", ".vgt", ".txt"}  # as Surface.save: .txt and .vgt are text
 
 
 def _parse_sets(items) -> dict:
@@ -122,10 +122,17 @@ def _grow(name: str, seed: int, params: dict, out: pathlib.Path, bar: bool) -> f
 
 
 def _batch_job(args):
+    """One process-pool job: (seed, out, seconds, error text or "") — a seed
+    that fails is reported with the others, as on Dask, not the end of the
+    batch (its first failure ended it, naming no seed)."""
     name, seed, params, out = args
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent handles Ctrl-C
-    dt = _grow(name, seed, params, pathlib.Path(out), bar=False)
-    return seed, out, dt
+    t0 = time.perf_counter()
+    try:
+        dt = _grow(name, seed, params, pathlib.Path(out), bar=False)
+    except Exception as exc:  # noqa: BLE001 - reported by seed in the parent
+        return seed, out, time.perf_counter() - t0, f"{type(exc).__name__}: {exc}"
+    return seed, out, dt, ""
 
 
 def dask_job(name: str, seed: int, params: dict) -> tuple:
@@ -299,7 +306,7 @@ def main(argv=None) -> int:
             return _batch_dask(a, jobs, outdir)
         nproc = a.jobs or mp.cpu_count()
 
-        done = 0
+        done, failed = 0, {}
         # Workers unpickle the job by module name; under `python -m` this file
         # is __main__, so take the function from its importable twin.
         from velogrow.__main__ import _batch_job as job
@@ -307,16 +314,21 @@ def main(argv=None) -> int:
         ctx = mp.get_context("spawn")
         with ctx.Pool(min(nproc, len(jobs))) as pool:
             try:
-                for seed, out, dt in tqdm(pool.imap_unordered(job, jobs), total=len(jobs),
-                                          desc=a.name, unit="model", file=sys.stderr):
-                    done += 1
+                for seed, out, dt, err in tqdm(pool.imap_unordered(job, jobs), total=len(jobs),
+                                               desc=a.name, unit="model", file=sys.stderr):
+                    if err:
+                        failed[seed] = err
+                    else:
+                        done += 1
             except KeyboardInterrupt:
                 pool.terminate()
                 print(f"interrupted: {done} of {len(jobs)} outputs finished in {outdir}",
                       file=sys.stderr)
                 return 130
-        print(f"wrote {done} models to {outdir}")
-        return 0
+        for seed, err in sorted(failed.items()):
+            print(f"velogrow: seed {seed} failed: {err}", file=sys.stderr)
+        print(f"wrote {done} models to {outdir}" + (f" ({len(failed)} failed)" if failed else ""))
+        return 1 if failed else 0
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130

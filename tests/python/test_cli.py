@@ -104,6 +104,26 @@ def flaky_job(name, seed, params):
     return dask_job(name, seed, params)
 
 
+def test_batch_in_processes_reports_a_failed_seed_and_finishes_the_others(tmp_path):
+    # Its first failing seed ended the batch (exit 2) without naming the seed; on Dask each
+    # failed seed was reported and the others finished, as now here.
+    (tmp_path / "strawberry_0001.vgs").mkdir()  # seed 1 cannot be written
+    r = cli("batch", "strawberry", "--seeds", "0-2", "--set", "stage2=1", "--out-dir",
+            str(tmp_path), "--jobs", "2")
+    assert r.returncode == 1, r.stderr
+    assert "velogrow: seed 1 failed: IsADirectoryError" in r.stderr
+    assert "wrote 2 models" in r.stdout and "(1 failed)" in r.stdout
+    for sd in (0, 2):
+        assert vg.Surface.load(str(tmp_path / f"strawberry_000{sd}.vgs")).check().ok
+
+
+def test_grow_writes_text_state_as_surface_save_does(tmp_path):
+    out = tmp_path / "t.txt"
+    r = cli("grow", "strawberry", "--set", "stage2=1", "--no-progress", "--out", str(out))
+    assert r.returncode == 0, r.stderr
+    assert out.read_text().startswith("velogrow-surface-text")
+
+
 def test_dask_failed_task_is_reported_and_the_others_finish(tmp_path):
     from dask.distributed import Client, LocalCluster
 
