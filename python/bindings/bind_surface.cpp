@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <optional>
 #include <vector>
 
@@ -335,10 +336,14 @@ loose parts are kept).)doc")
           "{name: dtype} of the named channels.")
       .def(
           "step",
-          [](Surface &s, int n, int64_t max_points, py::object stop) {
+          [](Surface &s, int64_t n, int64_t max_points, py::object stop) {
             SurfaceClaim claim(s);
             if (n < 0)
               throw InvalidInput("step(n): n must be >= 0, got " + std::to_string(n));
+            if (n > std::numeric_limits<int>::max())
+              throw InvalidInput("step(n): n = " + std::to_string(n) + " is more than " +
+                                 std::to_string(std::numeric_limits<int>::max()) +
+                                 " steps; step in parts");
             if (!stop.is_none() && !PyCallable_Check(stop.ptr()))
               throw InvalidType("step(stop=...): stop must be a callable returning a bool "
                                 "(e.g. threading.Event().is_set), got " +
@@ -362,7 +367,7 @@ loose parts are kept).)doc")
             // One step at a time, so Ctrl-C stops a long call between steps
             // (the steps taken are kept).
             StepStats total;
-            for (int k = 0; k < n; ++k) {
+            for (int64_t k = 0; k < n; ++k) {
               StepStats one; // step(1) polls `stop` first
               {
                 py::gil_scoped_release release;

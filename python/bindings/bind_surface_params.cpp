@@ -6,8 +6,11 @@
 // validated like `s.params = p` (an invalid field raises and changes nothing).
 // A view converts to a Params wherever one is expected (Surface.sphere(...,
 // params=s.params), vg.Params(s.params)), and copies and pickles as one.
+#include <cstdint>
+#include <limits>
 #include <string>
 #include <string_view>
+#include <type_traits>
 
 #include <pybind11/pybind11.h>
 
@@ -35,13 +38,21 @@ struct SurfaceParamsView {
 
 template <typename T, T Params::*Field>
 void add_field(py::class_<SurfaceParamsView> &c, const char *name) {
+  // An int field takes any int64 and names itself when it does not fit (a
+  // value past int32 got pybind11's list of signatures).
+  using Arg = std::conditional_t<std::is_same_v<T, int>, int64_t, T>;
   c.def_property(
       name, [](const SurfaceParamsView &v) { return v.get().*Field; },
-      [name](const SurfaceParamsView &v, T value) {
+      [name](const SurfaceParamsView &v, Arg value) {
+        if constexpr (std::is_same_v<T, int>) {
+          if (value < std::numeric_limits<int>::min() || value > std::numeric_limits<int>::max())
+            throw InvalidInput("Params." + std::string(name) + " = " + std::to_string(value) +
+                               " is out of range");
+        }
         Surface &s = v.surface.cast<Surface &>();
         SurfaceClaim claim(s);
         Params p = s.params();
-        p.*Field = value;
+        p.*Field = static_cast<T>(value);
         try {
           s.set_params(p);
         } catch (const InvalidInput &e) {

@@ -94,6 +94,20 @@ def as_mask(s: _core.Surface, m: MaskLike) -> Optional[np.ndarray]:
     return a.astype(bool)
 
 
+_INT32 = (-(2 ** 31), 2 ** 31 - 1)
+_SEED = (0, 2 ** 64 - 1)
+
+
+def _integers(**named) -> None:
+    """Checks that each (value, (low, high)) is an integer the core can take:
+    one out of range got pybind11's list of signatures, naming no parameter."""
+    for name, (v, (lo, hi)) in named.items():
+        if isinstance(v, bool) or not isinstance(v, (int, np.integer)):
+            raise _core.InvalidTypeError(f"{name} must be an integer, got {v!r}")
+        if not lo <= int(v) <= hi:
+            raise _core.InvalidInputError(f"{name} = {int(v)} is out of range [{lo}, {hi}]")
+
+
 def snap(s: _core.Surface, center: Center) -> int:
     """The point index of a centre (an index, or a position snapped to the nearest point)."""
     return int(_ops.resolve_center(s, center))
@@ -273,6 +287,7 @@ def crater(s, center: Center, radius: float = 4.0, radius_variation: float = 30.
     """Cratering (thesis 5.1.3, eqs. 5.2, 5.3): a depression (sinking at ``depth``
     at the centre) inside an irregular outline, ringed by ``peaks`` random cosine
     peaks steeper on the inner side; the highest peak wins where they overlap."""
+    _integers(base_segments=(base_segments, _INT32), peaks=(peaks, _INT32), seed=(seed, _SEED))
     pts, centres, outline = _ops.crater(s, center, radius, radius_variation, base_segments, peaks,
                                         peak_height, peak_asymmetry, peak_radius, depth, seed,
                                         as_mask(s, mask), blend)
@@ -291,6 +306,8 @@ def roughen(s, regions: int = 10, multiplier: int = 2, height: float = 1.0, octa
     """Roughening (thesis 5.1.3, eq. 5.4): cosine bumps over Voronoi regions,
     ``regions * multiplier^k`` regions of height ``height / multiplier^k`` for
     each octave k, summed along the normals."""
+    _integers(regions=(regions, _INT32), multiplier=(multiplier, _INT32),
+              octaves=(octaves, _INT32), iterations=(iterations, _INT32), seed=(seed, _SEED))
     oct_, labels = _ops.roughen(s, regions, multiplier, height, octaves, iterations, seed,
                                 as_mask(s, mask), blend)
     return RoughenResult(list(oct_), list(labels))
@@ -310,6 +327,7 @@ def crack(s, center: Center, threshold: float = 0.55, radius: float = 20.0, max_
     """Cracking (thesis 5.1.3): random edge weights, a tree over edges heavier than
     ``threshold`` within ``radius``, refined to the deepest branches, widened up to
     ``max_width`` rings at its centre, sinking at ``speed`` along -normal."""
+    _integers(max_width=(max_width, _INT32), seed=(seed, _SEED))
     path, sel, width, tree = _ops.crack(s, center, threshold, radius, max_width, speed, seed,
                                         as_mask(s, mask), blend)
     if channel:
@@ -334,6 +352,7 @@ def voronoi_regions(s, m: int = 17, iterations: int = 6, seed: int = 0, mask: Ma
     labels to the int channel ``channel`` (and region borders to
     ``border_channel``). Returns the labels, or a :class:`VoronoiResult` with
     centroids, centre points, per-pass centroid motion and borders if ``full``."""
+    _integers(m=(m, _INT32), iterations=(iterations, _INT32), seed=(seed, _SEED))
     labels, centroids, cps, shifts, border = _ops.voronoi_regions(
         s, m, iterations, seed, as_mask(s, mask), channel, border_channel or "")
     if full:

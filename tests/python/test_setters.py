@@ -235,3 +235,21 @@ def test_a_channel_name_too_long_to_save_is_refused_when_set(s):
     assert s.channels == {}
     s.set_channel("x" * 4096, np.zeros(s.num_points, np.float32))
     assert vg.Surface.from_bytes(s.to_bytes()).channels == s.channels
+
+
+def test_integers_past_what_the_core_takes_name_the_parameter():
+    # They got pybind11's list of signatures, naming no parameter.
+    s = vg.Surface.sphere(3.0)
+    cases = [(lambda: vg.ops.crater(s, 0, seed=-1), r"seed = -1 is out of range \[0, "),
+             (lambda: vg.ops.roughen(s, regions=2 ** 40), r"regions = 1099511627776 is out of"),
+             (lambda: vg.ops.crack(s, 0, max_width=-2 ** 40), r"max_width = -1099511627776"),
+             (lambda: vg.ops.voronoi_regions(s, m=17, seed=2 ** 64), r"seed = 18446744073709551616"),
+             (lambda: s.step(2 ** 40), r"step\(n\): n = 1099511627776 is more than 2147483647"),
+             (lambda: setattr(s.params, "threads", 2 ** 40),
+              r"Params.threads = 1099511627776 is out of range")]
+    for call, words in cases:
+        with pytest.raises(vg.InvalidInputError, match=words):
+            call()
+    with pytest.raises(vg.InvalidTypeError, match="m must be an integer, got 1.5"):
+        vg.ops.voronoi_regions(s, m=1.5)
+    assert s.num_points == vg.Surface.sphere(3.0).num_points and s.time == 0.0
