@@ -8,6 +8,7 @@
 #include "velogrow/ops/active.hpp"
 #include "velogrow/ops/gravity.hpp"
 #include "velogrow/ops/select.hpp"
+#include "velogrow/ops/support.hpp"
 #include "velogrow/ops/thorn.hpp"
 #include "velogrow/ops/twist.hpp"
 #include "velogrow/ops/velocity.hpp"
@@ -130,4 +131,30 @@ TEST(OpsActive, BadParametersThrow) {
   tw.angle = -1.0f;
   EXPECT_THROW(twist(s, tw), InvalidInput);
   EXPECT_TRUE(s.active_operators().empty());
+}
+
+TEST(OpsActive, OverlappingThornsDoNotFeedOnEachOther) {
+  // Each thorn's pull grows with |base|, and its base held the other's share where they
+  // overlapped: two thorns four spacings apart went from 1.1 to 7.3 in 10 s, three clicked
+  // on a tomato reached 929 spacings per second. Each adds at most trend_strength * |base|.
+  Surface s = make_sphere(6.0f, Params{});
+  ThornParams tp; // radius 6, scale 1, trend_strength 1: their bases reach 1
+  const glm::vec3 a =
+      s.positions()[static_cast<std::size_t>(resolve_center(s, glm::vec3(0.0f, 0.0f, 6.0f)))];
+  int32_t b = 0;
+  for (int32_t i = 0; i < s.num_points(); ++i)
+    if (std::abs(glm::length(s.positions()[i] - a) - 4.0f) <
+        std::abs(glm::length(s.positions()[b] - a) - 4.0f))
+      b = i;
+  thorn(s, a, tp);
+  thorn(s, b, tp);
+  float fastest = 0.0f;
+  for (int k = 0; k < 100; ++k) {
+    s.step(1);
+    for (const glm::vec3 &v : s.velocities())
+      fastest = std::max(fastest, glm::length(v));
+  }
+  EXPECT_LE(fastest, 3.0f + 1e-4f); // base 1 plus two shares of at most 1
+  EXPECT_GT(fastest, 1.2f);         // the pull is there
+  EXPECT_NO_THROW(check(s));
 }

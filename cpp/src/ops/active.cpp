@@ -39,8 +39,8 @@ void ActiveOperator::on_attach(Surface &, const std::string &name) {
   name_ = name;
 }
 
-void ActiveOperator::advance(Surface &s, float dt) {
-  update(s, dt);
+void ActiveOperator::advance(Surface &s, float dt, std::span<const glm::vec3> base) {
+  update(s, dt, base);
   elapsed_ += static_cast<double>(dt);
 }
 
@@ -61,7 +61,7 @@ std::vector<std::string> FieldOperator::float_channels() const {
   return {name() + kDv[0], name() + kDv[1], name() + kDv[2]};
 }
 
-void FieldOperator::update(Surface &s, float dt) {
+void FieldOperator::update(Surface &s, float dt, std::span<const glm::vec3> base) {
   prepare(s, dt);
   auto &V = s.velocities();
   const auto &m = s.int_channel(members_channel());
@@ -70,9 +70,13 @@ void FieldOperator::update(Surface &s, float dt) {
     dv[k] = &s.float_channel(name() + kDv[k]);
   for (int32_t i = 0; i < s.num_points(); ++i) {
     const glm::vec3 last((*dv[0])[i], (*dv[1])[i], (*dv[2])[i]);
-    const glm::vec3 base = V[i] - last;
-    const glm::vec3 c = m[i] ? contribution(s, i, base) : glm::vec3(0.0f);
-    V[i] = base + c;
+    // The contribution sees the velocity without any operator's: given
+    // V - last, which holds the other operators' shares where they overlap,
+    // two thorns fed on each other's speed without bound (a thorn's share
+    // grows with |base|).
+    const glm::vec3 c =
+        m[i] ? contribution(s, i, base[static_cast<std::size_t>(i)]) : glm::vec3(0.0f);
+    V[i] = (V[i] - last) + c;
     for (int k = 0; k < 3; ++k)
       (*dv[k])[i] = c[k];
   }
@@ -168,6 +172,20 @@ std::shared_ptr<ActiveOperator> make_active_operator(const std::string &kind,
 
 void Surface::run_active_operators(float dt) {
   auto &ops = active_;
+  if (ops.empty())
+    return;
+  // Each point's velocity without any operator's share (an operator that
+  // finishes below takes its own out of the velocities).
+  std::vector<glm::vec3> base(vel_.begin(), vel_.end());
+  for (const auto &op : ops)
+    for (int c = 0; c < 3; ++c) {
+      const auto it = fch_.find(op->name() + kDv[c]);
+      if (it == fch_.end())
+        continue;
+      const float *dv = it->second.data();
+      for (std::size_t i = 0; i < base.size(); ++i)
+        base[i][c] -= dv[i];
+    }
   for (std::size_t k = 0; k < ops.size();) {
     // Hold a reference: finish() may not remove it, but erase below does.
     std::shared_ptr<ActiveOperator> op = ops[k];
@@ -176,7 +194,7 @@ void Surface::run_active_operators(float dt) {
       ops.erase(ops.begin() + static_cast<std::ptrdiff_t>(k));
       continue;
     }
-    op->advance(*this, dt);
+    op->advance(*this, dt, base);
     // Name the operator whose velocities overflowed (a strength of 1e30,
     // say); step() then puts the surface back as it was.
     for (int32_t i = 0; i < num_points(); ++i) {

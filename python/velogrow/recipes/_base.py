@@ -243,10 +243,9 @@ def lift_upper(g: Grower, s, cut: float, speed: float, seconds: float, channel: 
 def pick_spaced(g: Grower, positions, candidates, count: int, min_dist: float,
                 avoid=()) -> list:
     """Up to ``count`` random point indices from ``candidates``, each at least
-    ``min_dist`` from the others and ``min_dist / 2`` from the ``avoid`` positions. Operators
-    that overlap feed each other (a thorn's trend pull scales with the
-    velocity it finds, so two overlapping thorns amplify each other without
-    bound), so recipes keep their sites apart."""
+    ``min_dist`` from the others and ``min_dist / 2`` from the ``avoid`` positions. Recipes
+    keep their sites apart so that each thorn or crater keeps its own shape (overlapping
+    thorns no longer feed on each other's speed: ops/active.hpp)."""
     cand = np.asarray(candidates)
     avoid = np.asarray(avoid, float).reshape(-1, 3)
     if len(avoid) and len(cand):

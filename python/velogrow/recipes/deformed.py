@@ -51,7 +51,7 @@ def deformed_tomato(g, thorns, craters, stage3):
     s = _tomato(g)
     ops.erase(s)
     p = s.positions
-    # Random sites, kept apart (overlapping thorns amplify each other) and off
+    # Random sites, kept apart (each keeps its own shape) and off
     # the dimple, where the normals converge and thin tips fold.
     body = np.flatnonzero(p[:, 2] < p[:, 2].max() - 4.0)
     sites = pick_spaced(g, p, body, craters + thorns, 9.0)

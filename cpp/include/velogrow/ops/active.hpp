@@ -50,8 +50,10 @@ public:
 
   /// Called once when attached under `name` (creates its channels).
   virtual void on_attach(Surface &s, const std::string &name);
-  /// Updates velocities for one step of dt and advances the clock.
-  void advance(Surface &s, float dt);
+  /// Updates velocities for one step of dt and advances the clock. `base`
+  /// holds each point's velocity without any active operator's contribution,
+  /// the same for every operator of the step (Surface::run_active_operators).
+  void advance(Surface &s, float dt, std::span<const glm::vec3> base);
   /// Removes the operator's contribution and channels (when it ends or is
   /// detached).
   virtual void finish(Surface &s);
@@ -62,7 +64,7 @@ public:
 
 protected:
   explicit ActiveOperator(double duration) : duration_(duration) {}
-  virtual void update(Surface &s, float dt) = 0;
+  virtual void update(Surface &s, float dt, std::span<const glm::vec3> base) = 0;
 
 private:
   friend std::shared_ptr<ActiveOperator> make_active_operator(const std::string &,
@@ -89,9 +91,10 @@ protected:
       : ActiveOperator(duration), members_(std::move(members)) {}
   /// Called before the per-point pass of a step of dt.
   virtual void prepare(Surface &, float /*dt*/) {}
-  /// The contribution of member i, given its velocity without the operator.
+  /// The contribution of member i, given its velocity without any active
+  /// operator's (so overlapping operators do not feed on each other).
   virtual glm::vec3 contribution(const Surface &s, int32_t i, const glm::vec3 &base) const = 0;
-  void update(Surface &s, float dt) override;
+  void update(Surface &s, float dt, std::span<const glm::vec3> base) override;
   /// Name of the members channel (the operator's name).
   const std::string &members_channel() const { return name(); }
 
