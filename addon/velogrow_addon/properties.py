@@ -53,7 +53,11 @@ class VELOGROW_PG_object(bpy.types.PropertyGroup):
     color_max_speed: FloatProperty(name="Max Speed", default=0.0, min=0.0,
                                    description="Speed shown brightest; 0 uses the fastest point",
                                    update=_display_changed)
-    steps_per_tick: IntProperty(name="Steps per Tick", default=1, min=1, max=100)
+    # 10, bounded by the tick budget: at 1, a window whose redraw is slow (software GL) grew
+    # one step per redraw (the tomato recipe took 139 s under Xvfb), however small the growth.
+    steps_per_tick: IntProperty(name="Steps per Tick", default=10, min=1, max=100,
+                                description="Steps a tick runs at most; it stops early past "
+                                "the tick budget, so a large growth still steps once a tick")
     tick_budget_ms: FloatProperty(name="Tick Budget (ms)", default=60.0, min=1.0, max=10000.0,
                                   description="A tick stops stepping after this long "
                                   "(at least one step)")

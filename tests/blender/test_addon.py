@@ -502,6 +502,7 @@ def test_recipe_grows_live_and_resumes_after_reopening(clean_scene, addon, tmp_p
     assert bpy.ops.velogrow.new_recipe(seed=2) == {'FINISHED'}
     obj = bpy.context.active_object
     assert obj.velogrow.recipe == "tomato"
+    obj.velogrow.steps_per_tick = 1  # saved mid-recipe: 6 steps of its few dozen
     for _ in range(6):
         addon.tick.tick(obj, wait=True)
     path = str(tmp_path / "recipe.blend")
@@ -586,3 +587,15 @@ def test_the_same_zip_installs_as_a_legacy_add_on_in_blender_4(tmp_path):
     proc = subprocess.run([sys.executable, script, ZIP], env=env, capture_output=True,
                           text=True, timeout=120)
     assert "LEGACY-OK" in proc.stdout, proc.stdout[-2000:] + proc.stderr[-2000:]
+
+
+def test_a_tick_runs_several_steps_of_a_small_growth_by_default(clean_scene, addon):
+    # One step a tick made a window with a slow redraw (software GL) grow one step per redraw:
+    # the tomato recipe took 139 s under Xvfb. The tick budget still bounds a large growth.
+    obj, sess = growth(addon, "SPHERE", size=2.0, spacing=0.2)
+    bpy.ops.velogrow.inflate(speed=0.5)
+    assert obj.velogrow.steps_per_tick == 10
+    addon.tick.begin_run(obj)
+    rep = addon.tick.tick(obj, wait=True)
+    addon.tick.end_run(obj)
+    assert rep.steps == 10
