@@ -25,6 +25,13 @@ bool name_in_use(const Surface &s, const std::string &name) {
   return false;
 }
 
+[[noreturn]] void throw_non_finite(const ActiveOperator &op, int32_t i) {
+  throw InvalidInput("active operator '" + op.name() + "' (" + op.kind() +
+                     ") made the velocity of point " + std::to_string(i) +
+                     " non-finite; the step was not taken and the surface is as it was. "
+                     "Lower its strength or detach it");
+}
+
 struct KindInfo {
   const char *kind;
   std::size_t state_size;
@@ -77,6 +84,8 @@ void FieldOperator::update(Surface &s, float dt, std::span<const glm::vec3> base
     const glm::vec3 c =
         m[i] ? contribution(s, i, base[static_cast<std::size_t>(i)]) : glm::vec3(0.0f);
     V[i] = (V[i] - last) + c;
+    if (!std::isfinite(V[i].x) || !std::isfinite(V[i].y) || !std::isfinite(V[i].z))
+      throw_non_finite(*this, i);
     for (int k = 0; k < 3; ++k)
       (*dv[k])[i] = c[k];
   }
@@ -177,15 +186,24 @@ void Surface::run_active_operators(float dt) {
   // Each point's velocity without any operator's share (an operator that
   // finishes below takes its own out of the velocities).
   std::vector<glm::vec3> base(vel_.begin(), vel_.end());
-  for (const auto &op : ops)
+  for (const auto &op : ops) {
+    const float *dv[3];
+    int found = 0;
     for (int c = 0; c < 3; ++c) {
       const auto it = fch_.find(op->name() + kDv[c]);
-      if (it == fch_.end())
-        continue;
-      const float *dv = it->second.data();
-      for (std::size_t i = 0; i < base.size(); ++i)
-        base[i][c] -= dv[i];
+      dv[c] = it == fch_.end() ? nullptr : it->second.data();
+      found += dv[c] != nullptr;
     }
+    if (found == 3) { // one pass for the three components
+      for (std::size_t i = 0; i < base.size(); ++i)
+        base[i] -= glm::vec3(dv[0][i], dv[1][i], dv[2][i]);
+      continue;
+    }
+    for (int c = 0; c < 3; ++c)
+      if (dv[c] != nullptr)
+        for (std::size_t i = 0; i < base.size(); ++i)
+          base[i][c] -= dv[c][i];
+  }
   for (std::size_t k = 0; k < ops.size();) {
     // Hold a reference: finish() may not remove it, but erase below does.
     std::shared_ptr<ActiveOperator> op = ops[k];
@@ -196,15 +214,15 @@ void Surface::run_active_operators(float dt) {
     }
     op->advance(*this, dt, base);
     // Name the operator whose velocities overflowed (a strength of 1e30,
-    // say); step() then puts the surface back as it was.
-    for (int32_t i = 0; i < num_points(); ++i) {
-      const glm::vec3 v = vel_[static_cast<std::size_t>(i)];
-      if (!std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z))
-        throw InvalidInput("active operator '" + op->name() + "' (" + op->kind() +
-                           ") made the velocity of point " + std::to_string(i) +
-                           " non-finite; the step was not taken and the surface is as it was. "
-                           "Lower its strength or detach it");
-    }
+    // say); step() then puts the surface back as it was. A FieldOperator
+    // checks each velocity it writes (a pass of its own per operator cost 2%
+    // of a step with ten live thorns).
+    if (dynamic_cast<const FieldOperator *>(op.get()) == nullptr)
+      for (int32_t i = 0; i < num_points(); ++i) {
+        const glm::vec3 v = vel_[static_cast<std::size_t>(i)];
+        if (!std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z))
+          throw_non_finite(*op, i);
+      }
     ++k;
   }
 }
