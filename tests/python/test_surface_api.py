@@ -452,3 +452,15 @@ def test_params_pickle_copy_and_compare():
     for state in ((0.3,), (0.5, 0.6, 0.1, 0.0, 0.6, 0.2, True, 0, 0.1)):  # short; r_max < 2 r_min
         with pytest.raises(vg.InvalidInputError):
             vg.Params.__new__(vg.Params).__setstate__(state)
+
+
+def test_measure_counts_components_when_an_edge_length_fails():
+    # A surface whose links are sound but with an edge too short reported 0 components.
+    s = vg.Surface.sphere(3.0)
+    p = s.positions.copy()
+    i, j = s.edges[0]
+    p[i] = p[j] + 0.2 * s.params.r_min * (p[i] - p[j]) / np.linalg.norm(p[i] - p[j])
+    s.positions = p
+    rep = s.measure()
+    assert not rep.ok and ("shorter than" in rep.problem or "longer than" in rep.problem)
+    assert rep.components == 1

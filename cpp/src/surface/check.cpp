@@ -119,6 +119,9 @@ CheckReport measure(const Surface &s, bool crossings) {
       else
         min_off_waist = std::min(min_off_waist, e.l);
     }
+  // The links are sound: components can be counted even if an edge length
+  // fails below (measure() reported 0 components for such a surface).
+  const bool sound = r.ok;
   if (r.ok && r.num_edges > 0) {
     r.mean_edge = sum_len / static_cast<double>(r.num_edges);
     r.mean_valence = static_cast<double>(valence_sum) / n;
@@ -133,7 +136,7 @@ CheckReport measure(const Surface &s, bool crossings) {
       fail(r.short_edges, " of ", r.num_edges, " edges are shorter than r_min = ", prm.r_min,
            " (more than ", 100.0 * kShortEdgeFraction, "%)");
   }
-  if (r.ok) {
+  if (sound) {
     r.components = s.count_components();
     if (s.initial_components() > 0 && r.components != s.initial_components())
       fail("the surface has ", r.components, " connected components but started with ",
