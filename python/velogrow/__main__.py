@@ -208,8 +208,12 @@ def run_dask(client, jobs, retries: int = 1, job=None, progress=None) -> tuple:
                 failed[seed] = f"{type(exc).__name__}: {exc}"
             else:
                 _, data, _ = fut.result()
-                _write_bytes(data, out)
-                done.append(out)
+                try:
+                    _write_bytes(data, out)
+                except OSError as exc:  # one seed's output, not the batch (as with --jobs)
+                    failed[seed] = f"{type(exc).__name__}: {exc}"
+                else:
+                    done.append(out)
             if progress is not None:
                 progress(seed)
     except BaseException:

@@ -176,3 +176,18 @@ def test_bad_numbers_and_seed_lists_get_a_message_not_a_traceback(tmp_path):
     r = cli("grow", "tomato", "--seed", "-1", "--out", out)
     assert r.returncode == 2 and "non-negative" in r.stderr and "step" not in r.stderr, r.stderr
     assert list(tmp_path.iterdir()) == []
+
+
+def test_dask_output_that_cannot_be_written_fails_its_seed_only(tmp_path):
+    # Writing one seed's file ended the whole batch (exit 2, no seed named), as --jobs did.
+    from dask.distributed import Client, LocalCluster
+
+    from velogrow.__main__ import run_dask
+
+    (tmp_path / "s1.vgs").mkdir()
+    jobs = [("strawberry", sd, {"stage2": 1}, str(tmp_path / f"s{sd}.vgs")) for sd in range(3)]
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
+                      dashboard_address=None) as cluster, Client(cluster) as client:
+        done, failed = run_dask(client, jobs, retries=0)
+    assert sorted(failed) == [1] and "IsADirectoryError" in failed[1]
+    assert sorted(p.name for p in done) == ["s0.vgs", "s2.vgs"]
