@@ -328,6 +328,11 @@ def crack(s, center: Center, threshold: float = 0.55, radius: float = 20.0, max_
     ``threshold`` within ``radius``, refined to the deepest branches, widened up to
     ``max_width`` rings at its centre, sinking at ``speed`` along -normal."""
     _integers(max_width=(max_width, _INT32), seed=(seed, _SEED))
+    if channel and s.channels.get(channel) == "float32":
+        # Refused before the crack moves anything (it was refused after, with the crack's
+        # velocities already set).
+        raise _core.InvalidInputError(f"channel '{channel}' already exists as a float channel; "
+                                      "remove it first or use float32 data")
     path, sel, width, tree = _ops.crack(s, center, threshold, radius, max_width, speed, seed,
                                         as_mask(s, mask), blend)
     if channel:

@@ -320,10 +320,12 @@ class PetriNet:
 
     def _enter_places(self, s, names: Iterable[str], before) -> list:
         # A failing operator left the token in the place with its transition counted and its
-        # operators never applied, for good: the net (and the surface, when an earlier call
-        # of these places changed it) is put back as it was before the transitions fired.
+        # operators never applied, for good: the net and the surface are put back as they were
+        # before the transitions fired.
         names = list(names)
-        kept = s.copy() if sum(len(self._enter[pn]) for pn in names) > 1 else None
+        # Any call may change the surface before it fails (crack writes velocities, then its
+        # channel), so a copy is kept whenever there is one; a transition fires rarely.
+        kept = s.copy() if any(self._enter[pn] for pn in names) else None
         try:
             for pn in names:
                 self._apply(s, pn, "on_enter", self._enter[pn])

@@ -276,3 +276,13 @@ def test_run_names_what_is_not_a_net():
     with pytest.raises(vg.InvalidInputError, match="is given twice"):
         vg.petri.run(s, [net, net], 1)
     assert net.marked == []  # nothing ran
+
+
+def test_crack_refuses_a_float_channel_before_it_moves_anything():
+    # crack set its velocities, then refused its channel: in a net's on_enter, the net was put
+    # back and the surface was not.
+    s = vg.Surface.sphere(3.0)
+    s.set_channel("cr", np.zeros(s.num_points, np.float32))
+    with pytest.raises(vg.InvalidInputError, match="already exists as a float channel"):
+        vg.ops.crack(s, 0, channel="cr")
+    assert not np.any(s.velocities)
