@@ -32,6 +32,7 @@ def _from_state(cls, state):
 
 
 def _reduce_state(obj):
+    # A subclass of Params pickles as a Params (the loader builds only the two types).
     return (_from_state, (type(obj) if type(obj) is Mesh else Params, obj.__getstate__()))
 
 

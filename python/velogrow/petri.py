@@ -323,8 +323,8 @@ class PetriNet:
         # operators never applied, for good: the net and the surface are put back as they were
         # before the transitions fired.
         names = list(names)
-        # Any call may change the surface before it fails (crack writes velocities, then its
-        # channel), so a copy is kept whenever there is one; a transition fires rarely.
+        # Any call may change the surface before it fails, so a copy is kept whenever there is
+        # one; a transition fires rarely.
         kept = s.copy() if any(self._enter[pn] for pn in names) else None
         try:
             for pn in names:

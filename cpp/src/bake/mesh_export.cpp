@@ -41,9 +41,9 @@ void save_mesh(const BakedMesh &baked, const std::string &path) {
   // log stream on every save (into Blender's console): ours says nothing.
   omlog().disable();
   try {
-    // 9 significant digits: every float32 comes back exactly from the text
-    // formats (OBJ, OFF). OpenMesh's 6 moved points by up to half of a small
-    // spacing and welded neighbours.
+    // Text precision 9: OFF writes 9 significant digits (every float32 comes
+    // back exactly), OBJ 9 decimals (within 5e-10). OpenMesh's 6 moved points
+    // by up to half of a small spacing and welded neighbours.
     ok = IO::write_mesh(baked.mesh, path, opt, 9);
   } catch (const std::exception &e) {
     throw IoError("could not write mesh to '" + path + "': " + e.what());
